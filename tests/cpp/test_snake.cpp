@@ -236,3 +236,54 @@ TEST_CASE("MISO options are reachable by name") {
         CHECK(ra.nfev <= 30 * 101);
     }
 }
+
+TEST_CASE("exploration_bounds: the reference file's dimension-1 step versus each coordinate's own") {
+    // Iteration 1 is exploration (Eq. 6): a candidate's coordinate j is a same-sex partner's
+    // coordinate j plus at most c2 * (the bound range used). With x1 in [0, 1000], the
+    // reference file's lb(1), ub(1) = 0, 1 cap that step at 0.05; per-dimension bounds at 50.
+    FunctionProblem p([](const Eigen::Ref<const Vec>& x) { return 1.0 + x[0] + std::abs(x[1] - 500.0); },
+                      (Vec(2) << 0.0, 0.0).finished(), (Vec(2) << 1.0, 1000.0).finished());
+    RunOptions o;
+    o.max_iter = 500;  // t = 1 of T = 500 explores; the budget stops the run after it
+    o.max_evals = 60;
+    o.seed = 11;
+    o.record_positions = true;
+    auto far_moves = [&](const char* choice) {
+        auto so = make_optimizer("SO");
+        so->set_param_choice("exploration_bounds", choice);
+        const auto r = so->run(p, o);
+        REQUIRE(r.history.positions.size() == 2);
+        const Mat& X0 = r.history.positions[0];
+        const Mat& X1 = r.history.positions[1];
+        const Index N = X0.cols(), Nm = (N + 1) / 2;
+        int moved = 0, far = 0;
+        for (Index i = 0; i < N; ++i) {
+            if (X1(1, i) == X0(1, i)) continue;
+            ++moved;
+            const Index first = i < Nm ? 0 : Nm, count = i < Nm ? Nm : N - Nm;
+            double nearest = 1e300;
+            for (Index k = first; k < first + count; ++k) nearest = std::min(nearest, std::abs(X1(1, i) - X0(1, k)));
+            if (nearest > 0.05 + 1e-12) ++far;
+        }
+        REQUIRE(moved > 3);
+        return far;
+    };
+    CHECK(far_moves("first_dimension") == 0);
+    CHECK(far_moves("per_dimension") > 0);
+
+    // With the same bounds in every coordinate the two readings are the same algorithm.
+    ClassicProblem q("rastrigin", 4);
+    RunOptions o2;
+    o2.max_iter = 60;
+    o2.seed = 5;
+    for (const char* name : {"SO", "MISO"}) {
+        CAPTURE(name);
+        auto a = make_optimizer(name);
+        auto b = make_optimizer(name);
+        b->set_param_choice("exploration_bounds", "first_dimension");
+        const auto ra = a->run(q, o2);
+        const auto rb = b->run(q, o2);
+        CHECK(ra.f == rb.f);
+        CHECK(ra.x == rb.x);
+    }
+}

@@ -10,8 +10,9 @@
 // only in mating iterations, with probability 1/2, at a point on the box diagonal (one scalar
 // draw) and only replace the worst snake if they are better (greedy); every candidate is
 // clipped, evaluated once and kept only if strictly better. Deliberate differences: the
-// exploration step uses per-dimension bounds (the file uses dimension 1's), and odd N pairs
-// the extra male with the last female (the file fails for odd N).
+// exploration step uses per-dimension bounds (the file uses dimension 1's: option
+// exploration_bounds = "first_dimension"), and odd N pairs the extra male with the last
+// female (the file fails for odd N).
 //
 // Box-bounded, single objective; constraints through the Evaluator. The ratios
 // exp(-f_a / f_b) of Eqs. (7), (10), (12) assume f > 0 (true for CEC and engineering costs).
@@ -34,6 +35,7 @@ struct SOParams {
     double fight_threshold = 0.6;  ///< one U(0,1) draw per iteration above this: fight, else mate
     double egg_probability = 0.5;  ///< chance per mating iteration that eggs hatch, Eq. (13)
     double egg_draw = 0;           ///< 0 "scalar": one u for all coordinates (reference); 1 "per_dimension"
+    double exploration_bounds = 0; ///< Eq. (6)'s Xmin, Xmax: 0 "per_dimension"; 1 "first_dimension" (reference file: lb(1), ub(1))
     // clang-format on
 
     void check() const {
@@ -56,7 +58,11 @@ struct SOParams {
                  0.0, 1.0)
             .add_choice(&P::egg_draw, "egg_draw",
                         "egg position: one scalar draw on the box diagonal (reference) or per dimension",
-                        {"scalar", "per_dimension"});
+                        {"scalar", "per_dimension"})
+            .add_choice(&P::exploration_bounds, "exploration_bounds",
+                        "Xmin, Xmax of the exploration step, Eq. (6): each coordinate's own bounds, or the first "
+                        "dimension's for every coordinate (reference file)",
+                        {"per_dimension", "first_dimension"});
     }
 
     static const detail::ParamTable<SOParams>& table() {
@@ -135,6 +141,9 @@ public:
 
         if (ph == Phase::exploration) {
             // Exploration, Eq. (6) (Eq. (15) with DF): partner, sign and step drawn per dimension.
+            // The reference file scales every coordinate's step by dimension 1's range; this
+            // matters only when the bounds differ between coordinates (docs/algorithms/so.md).
+            const bool own_bounds = p.exploration_bounds == 0;
             auto explore = [&](Index first, Index count) {
                 ability.resize(count);
                 for (Index i = first; i < first + count; ++i) {
@@ -149,7 +158,8 @@ public:
                         const double s = rng.sign();
                         const double A = ability[k];
                         const double u = rng.uniform();
-                        Xnew(j, i) = X(j, r) + s * df * c2 * A * (lb[j] + u * (ub[j] - lb[j]));  // Eq. (6)/(15)
+                        const Index jb = own_bounds ? j : 0;
+                        Xnew(j, i) = X(j, r) + s * df * c2 * A * (lb[jb] + u * (ub[jb] - lb[jb]));  // Eq. (6)/(15)
                     }
                     moved[static_cast<std::size_t>(i)] = 1;
                 }
