@@ -122,6 +122,7 @@ private:
     d["nfev"] = r.nfev;
     d["nit"] = r.nit;
     d["polish_nfev"] = r.polish_nfev;
+    d["polish_method"] = r.polish_method;
     d["status"] = static_cast<int>(r.status);
     d["status_name"] = status_name(r.status);
     d["message"] = r.message;

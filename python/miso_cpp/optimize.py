@@ -185,8 +185,9 @@ def minimize(
         ``callback(intermediate_result)`` after every iteration (an OptimizeResult with x, fun, nit,
         nfev); returning True or raising StopIteration stops the run.
     polish
-        Polish the best point with NLopt's LN_BOBYQA inside the same budget (``options`` may set
-        ``polish_method`` and ``polish_fraction``).
+        Polish the best point with a local NLopt method inside the same budget: LN_BOBYQA on a box,
+        LN_COBYLA given the constraints themselves on a constrained problem (``options`` may set
+        ``polish_method`` to another derivative-free NLopt name, and ``polish_fraction``, default 0.1).
     options
         Algorithm parameters by name (see :func:`methods`); choice parameters take their choice name.
         Also ``penalty``, ``penalty_power``, ``feasibility_tol``, ``polish_method``, ``polish_fraction``.
@@ -203,7 +204,8 @@ def minimize(
     Returns
     -------
     scipy.optimize.OptimizeResult
-        ``x, fun, nfev, nit, success, status, message, seed, violation, feasible, history`` (a dict of
+        ``x, fun, nfev, nit, success, status, message, seed, violation, feasible, polish_nfev,
+        polish_method`` (the NLopt method the polish ran, "" without polish), ``history`` (a dict of
         per-iteration arrays: ``nfev``, ``best``, and the diagnostics when recorded).
     """
     name = _canonical_method(method)
@@ -269,6 +271,7 @@ def minimize(
         feasible=raw["feasible"],
         method=name,
         polish_nfev=raw["polish_nfev"],
+        polish_method=raw["polish_method"],
         elapsed=raw["elapsed"],
         history=raw["history"],
     )

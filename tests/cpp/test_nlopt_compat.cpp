@@ -619,3 +619,47 @@ TEST_CASE("opt: an objective written for nlopt::opt runs unchanged on both") {
     CHECK(fm < 1e-6);
     CHECK(fm == sm.best_f);
 }
+
+TEST_CASE("polish_method: 'auto' picks BOBYQA, SBPLX in 1-D, COBYLA with constraints; bad names fail first") {
+    int calls = 0;
+    miso::FunctionProblem box(
+        [&calls](const Eigen::Ref<const miso::Vec>& x) {
+            ++calls;
+            return x.squaredNorm();
+        },
+        miso::Vec::Constant(3, -1.0), miso::Vec::Constant(3, 1.0));
+    miso::FunctionProblem line([](const Eigen::Ref<const miso::Vec>& x) { return x.squaredNorm(); },
+                               miso::Vec::Constant(1, -1.0), miso::Vec::Constant(1, 1.0));
+    // min x0 + x1 subject to 1 - x0 x1 <= 0 on [0.1, 4]^2: the optimum (1, 1) lies on the constraint.
+    miso::FunctionProblem disc([](const Eigen::Ref<const miso::Vec>& x) { return x[0] + x[1]; },
+                               miso::Vec::Constant(2, 0.1), miso::Vec::Constant(2, 4.0));
+    disc.with_constraints(1, [](const Eigen::Ref<const miso::Vec>& x, Eigen::Ref<miso::Vec> g) {
+        g[0] = 1.0 - x[0] * x[1];
+    });
+    miso::RunOptions ro;
+    ro.seed = 3;
+    ro.max_iter = 50;
+    ro.polish = true;
+    CHECK(miso::make_optimizer("SO")->run(box, ro).polish_method == "LN_BOBYQA");
+    CHECK(miso::make_optimizer("SO")->run(line, ro).polish_method == "LN_SBPLX");
+    const auto c = miso::make_optimizer("SO")->run(disc, ro);
+    CHECK(c.polish_method == "LN_COBYLA");
+    // COBYLA stops on the constraint up to rounding (a violation of a few 1e-16).
+    CHECK(c.violation <= 1e-12);
+    CHECK(c.f == doctest::Approx(2.0).epsilon(1e-9));
+    CHECK(c.nfev <= 30 * 51);
+    // A method that cannot take constraints minimises the penalised fitness instead.
+    ro.polish_method = "LN_NELDERMEAD";
+    CHECK(miso::make_optimizer("SO")->run(disc, ro).polish_method == "LN_NELDERMEAD");
+
+    // Gradient-based and two-level NLopt methods are refused before the first evaluation.
+    for (const char* bad : {"LD_MMA", "LD_SLSQP", "GD_STOGO", "LN_AUGLAG", "AUGLAG", "G_MLSL_LDS", "LN_NOPE"}) {
+        CAPTURE(bad);
+        ro.polish_method = bad;
+        calls = 0;
+        CHECK_THROWS_WITH_AS(miso::make_optimizer("SO")->run(box, ro), doctest::Contains(bad), std::invalid_argument);
+        CHECK(calls == 0);
+    }
+    ro.polish = false;  // the method is only checked when the polish is on
+    CHECK_NOTHROW(miso::make_optimizer("SO")->run(box, ro));
+}

@@ -146,3 +146,36 @@ def test_minimize_reports_objective_violation_and_feasibility():
     assert r.violation <= p.feasibility_tolerance
     assert r.fun >= p.optimum * (1 - 1e-9)
     assert abs(r.fun - p.objective(r.x)) <= 1e-12 * abs(r.fun)
+
+
+@pytest.mark.parametrize("name", ["spring", "welded_beam"])
+def test_constrained_polish_reaches_the_optimum(name):
+    """MISO + polish: COBYLA is handed g(x) <= 0 and slides along the active constraints."""
+    import miso_cpp
+
+    p = engineering(name)
+    for seed in (3, 4):
+        plain = miso_cpp.minimize(p, method="MISO", seed=seed)
+        r = miso_cpp.minimize(p, method="MISO", seed=seed, polish=True)
+        assert r.polish_method == "LN_COBYLA" and plain.polish_method == ""
+        assert 0 < r.polish_nfev and r.nfev <= 15030
+        assert r.feasible and p.is_feasible(r.x)
+        assert abs(r.fun - p.optimum) <= 1e-7 * abs(p.optimum)
+        assert r.fun <= plain.fun * (1 + 1e-12)
+
+
+def test_polish_method_errors_name_the_method_before_any_evaluation():
+    import miso_cpp
+
+    calls = []
+
+    def f(x):
+        calls.append(1)
+        return float(np.sum(x * x))
+
+    for bad in ("LD_MMA", "LN_AUGLAG", "NOT_A_METHOD"):
+        with pytest.raises(ValueError, match=bad):
+            miso_cpp.minimize(f, [(-1, 1)] * 3, method="SO", polish=True, options={"polish_method": bad})
+    assert calls == []
+    r = miso_cpp.minimize(f, [(-1, 1)] * 3, method="SO", seed=0, polish=True, max_iter=20)
+    assert r.polish_method == "LN_BOBYQA"

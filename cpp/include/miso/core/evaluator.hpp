@@ -150,6 +150,11 @@ public:
         evaluate_batch(X, out.data());
     }
 
+    /// Raw objective and constraint values g (n_ineq entries) of the latest single evaluation;
+    /// the polish hands them to an NLopt method that takes constraints itself.
+    double last_objective() const { return m_last_f; }
+    const Vec& last_constraints() const { return m_g; }
+
     /// Total violation Σ max(0, g_k) of x (no evaluation counted; used for reporting).
     double violation_of(const Eigen::Ref<const Vec>& x) {
         if (m_n_ineq == 0) return 0.0;
@@ -183,6 +188,7 @@ private:
 
     Fitness record(const Eigen::Ref<const Vec>& x, double f) {
         ++m_nfev;
+        m_last_f = f;
         double v = 0.0;
         double penalty_term = 0.0;
         if (m_n_ineq > 0) {
@@ -229,6 +235,7 @@ private:
     Fitness m_best_fit;
     double m_best_f = inf;
     double m_best_v = 0.0;
+    double m_last_f = inf;
     bool m_stopval_hit = false;
     bool m_defer_stopval = false;
 };

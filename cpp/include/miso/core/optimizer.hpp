@@ -61,8 +61,10 @@ struct RunOptions {
     /// Local polish of the best point by a derivative-free NLopt method, inside the budget:
     /// polish_fraction of the total budget is reserved for it and the population phase
     /// gets the rest (its iteration schedule shrinks accordingly).
+    /// "auto": LN_BOBYQA (LN_SBPLX in 1-D) on a box, LN_COBYLA given the constraints on a
+    /// constrained problem; or any derivative-free NLopt name (detail::polish_plan).
     bool polish = false;
-    std::string polish_method = "LN_BOBYQA";
+    std::string polish_method = "auto";
     double polish_fraction = 0.1;
 
     /// Initial individuals (D x k, k <= N) replacing the first k random ones. They are
@@ -183,6 +185,40 @@ private:
 
 namespace detail {
 
+/// The NLopt method a polish runs and whether it is given the constraints g(x) <= 0 itself.
+struct PolishPlan {
+    nlopt_algorithm algorithm;
+    bool native_constraints;
+    std::string name;
+};
+
+/// Resolves polish_method for a problem of dimension n: "auto" is LN_BOBYQA (LN_SBPLX in 1-D)
+/// for a box-only problem and LN_COBYLA, with the constraints passed to it, for a constrained
+/// one. Other derivative-free methods that accept inequality constraints get them natively
+/// too; the rest minimise the algorithm's own penalised fitness.
+inline PolishPlan polish_plan(const std::string& method, Index n, bool constrained) {
+    const std::string m = method == "auto" ? (constrained ? "LN_COBYLA" : "LN_BOBYQA") : method;
+    nlopt_algorithm alg = nlopt_algorithm_from_string(m.c_str());
+    if (static_cast<int>(alg) < 0)
+        throw std::invalid_argument("unknown polish_method '" + method +
+                                    "' (an NLopt name such as LN_BOBYQA or LN_COBYLA, or 'auto')");
+    if (m.size() > 1 && m[1] == 'D')
+        throw std::invalid_argument("polish_method '" + method +
+                                    "' needs gradients, which the polish does not have; use a derivative-free "
+                                    "method (LN_... or GN_...)");
+    switch (alg) {
+        case NLOPT_AUGLAG: case NLOPT_AUGLAG_EQ: case NLOPT_LN_AUGLAG: case NLOPT_LN_AUGLAG_EQ:
+        case NLOPT_G_MLSL: case NLOPT_G_MLSL_LDS: case NLOPT_GN_MLSL: case NLOPT_GN_MLSL_LDS:
+            throw std::invalid_argument("polish_method '" + method +
+                                        "' needs a subsidiary optimizer; use LN_COBYLA (constraints) or LN_BOBYQA");
+        default: break;
+    }
+    if (alg == NLOPT_LN_BOBYQA && n < 2) alg = NLOPT_LN_SBPLX;  // BOBYQA needs n >= 2
+    const bool takes_constraints = alg == NLOPT_LN_COBYLA || alg == NLOPT_GN_ISRES || alg == NLOPT_GN_ORIG_DIRECT ||
+                                   alg == NLOPT_GN_ORIG_DIRECT_L || alg == NLOPT_GN_AGS;
+    return PolishPlan{alg, constrained && takes_constraints, nlopt_algorithm_to_string(alg)};
+}
+
 inline void check_run_options(const Problem& problem, const RunOptions& o, const Optimizer& opt) {
     if (problem.dim() < 1) throw std::invalid_argument("dimension must be >= 1, got " + std::to_string(problem.dim()));
     detail::check_bounds(problem.lower(), problem.upper());
@@ -202,6 +238,7 @@ inline void check_run_options(const Problem& problem, const RunOptions& o, const
                                     std::to_string(opt.initial_evals(o.pop_size)) + " evaluations");
     if (!(o.polish_fraction > 0.0 && o.polish_fraction < 1.0))
         throw std::invalid_argument("polish_fraction must be in (0, 1), got " + fmt_double(o.polish_fraction));
+    if (o.polish) polish_plan(o.polish_method, problem.dim(), problem.n_ineq() > 0);  // a bad name fails now
     if (o.init.cols() > 0) {
         if (o.init.rows() != problem.dim())
             throw std::invalid_argument("init has " + std::to_string(o.init.rows()) +
@@ -214,28 +251,65 @@ inline void check_run_options(const Problem& problem, const RunOptions& o, const
 }
 
 struct PolishData {
-    Evaluator* ev;
-    double penalty;
+    Evaluator* ev = nullptr;
+    double penalty = 0.0;
+    bool native = false;
+    nlopt_opt opt = nullptr;
     std::exception_ptr error;
     bool stopped = false;
     detail::StopRun stop{Status::success, ""};
-    Vec x;
+    Vec x;         ///< the point NLopt asked for last
+    Vec g;         ///< its constraint values (native mode)
+    bool have_g = false;
 };
 
-inline double polish_objective(unsigned n, const double* x, double* grad, void* data) {
-    (void)grad;
-    auto* d = static_cast<PolishData*>(data);
+/// Evaluates NLopt's point once (counted once); a StopRun or a user exception ends the polish.
+inline bool polish_evaluate(PolishData* d, unsigned n, const double* x, Fitness& fit) {
     try {
         d->x = Eigen::Map<const Vec>(x, static_cast<Index>(n));
-        const Fitness fit = d->ev->evaluate(d->x);
-        return fit.f + d->penalty * fit.v;
+        Vec clipped = d->x;
+        fit = d->ev->evaluate(clipped);
+        if (d->native) {
+            d->g = d->ev->last_constraints();
+            d->have_g = true;
+        }
+        return true;
     } catch (const detail::StopRun& s) {
         d->stopped = true;
         d->stop = s;
     } catch (...) {
         d->error = std::current_exception();
     }
-    return HUGE_VAL;
+    d->have_g = false;
+    if (d->opt) nlopt_force_stop(d->opt);
+    return false;
+}
+
+inline double polish_objective(unsigned n, const double* x, double* grad, void* data) {
+    (void)grad;
+    auto* d = static_cast<PolishData*>(data);
+    Fitness fit;
+    if (!polish_evaluate(d, n, x, fit)) return HUGE_VAL;
+    if (d->native) {
+        const double f = d->ev->last_objective();
+        return std::isnan(f) ? HUGE_VAL : f;
+    }
+    return fit.f + d->penalty * fit.v;
+}
+
+/// NLopt's vector constraint: COBYLA and the others ask at the point whose objective they just
+/// got, so the stored g is reused and each point costs one evaluation.
+inline void polish_constraints(unsigned m, double* result, unsigned n, const double* x, double* grad, void* data) {
+    (void)grad;
+    auto* d = static_cast<PolishData*>(data);
+    const bool same = d->have_g && d->x.size() == static_cast<Index>(n) &&
+                      std::equal(x, x + n, d->x.data());
+    Fitness fit;
+    if (!same && !polish_evaluate(d, n, x, fit)) {
+        std::fill(result, result + m, HUGE_VAL);
+        return;
+    }
+    for (unsigned k = 0; k < m; ++k) result[k] = std::isnan(d->g[k]) ? HUGE_VAL : d->g[k];
 }
 
 }  // namespace detail
@@ -244,24 +318,46 @@ inline void Optimizer::polish_best(Evaluator& ev, const RunOptions& o, Result& r
     const Index left = ev.remaining();
     if (left <= 0 || !ev.has_best()) return;
     const unsigned n = static_cast<unsigned>(ev.dim());
-    nlopt_algorithm alg = nlopt_algorithm_from_string(o.polish_method.c_str());
-    if (static_cast<int>(alg) < 0)
-        throw std::invalid_argument("unknown polish_method '" + o.polish_method + "' (an NLopt name such as LN_BOBYQA)");
-    if (alg == NLOPT_LN_BOBYQA && n < 2) alg = NLOPT_LN_SBPLX;  // BOBYQA needs n >= 2
-    nlopt_opt local = nlopt_create(alg, n);
+    const Index n_ineq = ev.problem().n_ineq();
+    const detail::PolishPlan plan = detail::polish_plan(o.polish_method, ev.dim(), n_ineq > 0);
+    nlopt_opt local = nlopt_create(plan.algorithm, n);
     if (!local) throw std::bad_alloc();
-    detail::PolishData data{&ev, o.penalty, nullptr, false, {Status::success, ""}, Vec()};
+    detail::PolishData data;
+    data.ev = &ev;
+    data.penalty = o.penalty;
+    data.native = plan.native_constraints;
+    data.opt = local;
     nlopt_set_min_objective(local, detail::polish_objective, &data);
+    if (plan.native_constraints) {
+        const std::vector<double> tol(static_cast<std::size_t>(n_ineq), 0.0);
+        nlopt_add_inequality_mconstraint(local, static_cast<unsigned>(n_ineq), detail::polish_constraints, &data,
+                                         tol.data());
+    }
     nlopt_set_lower_bounds(local, ev.lower().data());
     nlopt_set_upper_bounds(local, ev.upper().data());
     nlopt_set_maxeval(local, static_cast<int>(std::min<Index>(left, 1 << 30)));
     nlopt_set_xtol_rel(local, 1e-12);
     Vec x = ev.best_x();
+    if (plan.native_constraints) {
+        // NLopt's default first step is a quarter of the box, far coarser than the point the
+        // population found: COBYLA then spends the budget shrinking its trust region. A tenth
+        // of each coordinate's magnitude (within [1e-4, 0.25] of its range) is the local scale.
+        Vec dx(x.size());
+        for (Index j = 0; j < x.size(); ++j) {
+            const double range = ev.upper()[j] - ev.lower()[j];
+            dx[j] = std::min(0.25 * range, std::max(1e-4 * range, 0.1 * std::abs(x[j])));
+            // COBYLA can stall at a start on a bound (the bound is one of its constraints);
+            // the start moves inside by a hundredth of the step. The best point stays recorded.
+            x[j] = std::min(std::max(x[j], ev.lower()[j] + 0.01 * dx[j]), ev.upper()[j] - 0.01 * dx[j]);
+        }
+        nlopt_set_initial_step(local, dx.data());
+    }
     double fx = 0.0;
     const Index before = ev.nfev();
     nlopt_optimize(local, x.data(), &fx);
     nlopt_destroy(local);
     r.polish_nfev = ev.nfev() - before;
+    r.polish_method = plan.name;
     if (data.error) std::rethrow_exception(data.error);
     if (data.stopped && data.stop.status != Status::maxeval_reached) throw data.stop;
 }
@@ -361,7 +457,7 @@ inline void Optimizer::run_into(const Problem& problem, const RunOptions& o, Res
             try {
                 polish_best(ev, o, r);
                 r.status = (o.max_evals > 0 && ev.nfev() >= o.max_evals) ? Status::maxeval_reached : Status::success;
-                r.message = "population phase and local polish (" + o.polish_method + ") finished";
+                r.message = "population phase and local polish (" + r.polish_method + ") finished";
             } catch (const detail::StopRun& s) {
                 stopped(s);
             }

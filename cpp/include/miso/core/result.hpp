@@ -36,6 +36,7 @@ struct Result {
     Index nfev = 0;            ///< evaluations, polish included
     Index nit = 0;             ///< iterations of the population phase
     Index polish_nfev = 0;     ///< evaluations spent by the local polish
+    std::string polish_method; ///< the NLopt method the polish ran (empty: no polish)
     Status status = Status::success;
     std::string message;
     std::uint64_t seed = 0;

@@ -417,7 +417,7 @@ private:
     unsigned m_population = 0;
     std::uint64_t m_seed = 0;
     bool m_polish = false;
-    std::string m_polish_method = "LN_BOBYQA";
+    std::string m_polish_method = "auto";  // detail::polish_plan: BOBYQA on a box, COBYLA with constraints
     double m_polish_fraction = 0.1;
     double m_penalty = 1e15;
     double m_penalty_power = 2.0;
