@@ -9,7 +9,8 @@
 //  - BSO, second half: females move from the food by weighted Brownian motion, Eqs. (24)-(26).
 // No reference code exists. Every ambiguity of the paper is a named parameter whose default is
 // argued in docs/algorithms/miso.md (e.g. the "Q > 0.6" of Algorithm 1 read as SO's Temp > 0.6,
-// DF = (sin(2r) + 1)(1 - t/T) drawn once per iteration, Mantegna Lévy steps, all snakes moved).
+// DF = (sin(2r) + 1)(1 - t/T) drawn once per iteration, Mantegna Lévy steps without the text's
+// s = 0.01, all snakes moved).
 // Evaluation, clipping and greedy selection follow SO's skeleton, so the budget is N(T+1).
 #pragma once
 
@@ -31,7 +32,7 @@ struct MISOParams : SOParams {
     double df_granularity = 0;   ///< 0 "iteration": one DF per iteration; 1 "individual": one per snake
     double levy_generator = 0;   ///< 0 "mantegna": u ~ N(0,σ²), v ~ N(0,1); 1 "uniform": u, v ~ U(0,1) (literal Eq. 22)
     double levy_beta = 1.5;      ///< η of Eqs. (22)-(23)
-    double levy_s = 0.01;        ///< s of Eq. (22)
+    double levy_s = 1.0;         ///< s of Eq. (22): 1 as MPA's levy(), whose RL = 0.05·levy Eq. (21) copies; the text's 0.01 is an option
     double levy_weight = 0.05;   ///< RL = 0.05·Levy(D), Eq. (21)
     double brownian_weight = 0.05;  ///< RB = 0.05·Randn(D), Eq. (25)
     double update_scope = 0;     ///< 0 "all": every male/female uses Eq. (19)/(24); 1 "leaders_only": only the best male/female move; 2 "leaders_and_so": leaders use Eqs. (19)/(24), the others SO's rules
@@ -66,7 +67,8 @@ struct MISOParams : SOParams {
                             "Eq. (22)'s u, v: Mantegna normals (AO/MPA codes) or the literal U(0,1)",
                             {"mantegna", "uniform"})
                 .add(&MISOParams::levy_beta, "levy_beta", "Lévy index η of Eqs. (22)-(23)", 0.01, 1.99)
-                .add(&MISOParams::levy_s, "levy_s", "scale s of Eq. (22)", 0.0, 1e6)
+                .add(&MISOParams::levy_s, "levy_s",
+                     "scale s of Eq. (22): 1 (MPA's levy(), fits the paper's tables) or the text's 0.01", 0.0, 1e6)
                 .add(&MISOParams::levy_weight, "levy_weight", "RL weight of Eq. (21)", 0.0, 1e6)
                 .add(&MISOParams::brownian_weight, "brownian_weight", "RB weight of Eq. (25)", 0.0, 1e6)
                 .add_choice(&MISOParams::update_scope, "update_scope",
