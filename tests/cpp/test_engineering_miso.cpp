@@ -2,12 +2,12 @@
 // problems: the median of 11 seeded runs against the paper's own MISO medians (Tables 18-22),
 // expressed as a relative distance to f*.
 //
-// Welded beam and spring are marked may_fail: with the tolerances the paper's medians imply
-// (5e-4 and 1.5e-3), this MISO falls short on them (seeds 0..10: 2.1e-3 and 5.9e-2). The gap
-// is not the constraint handling (penalty 1e10..1e20 and Deb's rules give the same medians) nor
-// the formulation (SO reaches the paper's SO medians on the same problems): MISO converges
-// early along the active g1/g2 valley of the spring. docs/problems.md records the figures. The
-// tolerances are the paper's and are not loosened; the tests report the gap on every run.
+// Welded beam and spring are marked may_fail, with the paper's tolerances (5e-4 and 1.5e-3)
+// unchanged. The welded beam is at the paper's level (101 seeds: median gap 5.9e-4, whose 95 %
+// interval contains the paper's median), so 11 seeds pass or fail by luck; the spring is not
+// (2.2e-2 over 101 seeds): MISO's runs stall at different points of the valley where g1 and g2
+// are active, and no reading of the paper moves them along it (docs/problems.md). The last
+// test goes past the paper: with the constrained polish every run reaches f*.
 #include <doctest/doctest.h>
 
 #include <miso/miso.hpp>
@@ -89,4 +89,29 @@ TEST_CASE("same seed, same result bit for bit; Deb's rules report feasibility ho
     CHECK(deb.feasible);
     CHECK(p->is_feasible(deb.x));
     CHECK(deb.f >= *p->optimum() * (1 - 1e-9));
+}
+
+TEST_CASE("beyond the paper: MISO + the constrained polish (LN_COBYLA given g) reaches f* on all six problems") {
+    // polish_method "auto" on a constrained problem hands g(x) <= 0 to COBYLA itself, so the local
+    // phase can slide along the active constraints where the population stalls (docs/problems.md).
+    for (const char* name :
+         {"welded_beam", "spring", "cantilever_beam", "rolling_bearing", "speed_reducer", "three_bar_truss"}) {
+        const std::string name_s = name;
+        const auto p = miso::make_engineering(name);
+        const double fstar = *p->optimum();
+        for (std::uint64_t seed = 0; seed < 5; ++seed) {
+            CAPTURE(name_s);
+            CAPTURE(seed);
+            miso::RunOptions o;
+            o.seed = seed;
+            o.polish = true;
+            const auto r = miso::make_optimizer("MISO")->run(*p, o);
+            CHECK(r.polish_method == "LN_COBYLA");
+            CHECK(r.nfev <= 15030);
+            CHECK(r.polish_nfev > 0);
+            CHECK(r.feasible);
+            CHECK(p->is_feasible(r.x));
+            CHECK(std::abs(r.f - fstar) <= 1e-7 * std::abs(fstar));
+        }
+    }
 }
