@@ -291,3 +291,20 @@ def test_paper_comparison_lines_up_with_the_reference_csv(tmp_path):
     # paper Table 7, F1, MISO Ave = 4.0919E+02
     assert t.cells.loc["F1", "MISO paper"] == pytest.approx(409.19)
     assert math.isfinite(float(t.cells.loc["F1", "MISO ours"]))
+
+
+def test_runs_are_keyed_by_every_parameter_value_not_only_the_given_ones():
+    """A store made under other defaults must not pass for finished runs of this version."""
+    from miso_cpp import methods
+
+    default = make_grid(["MISO"], "classic:sphere:3", runs=1, max_iter=20, pop_size=10)[0]
+    stored = json.loads(default.params)
+    spec = next(m for m in methods() if m["name"] == "MISO")
+    assert stored == {q["name"]: q["default"] for q in spec["params"]}
+    other = make_grid(["MISO"], "classic:sphere:3", runs=1, max_iter=20, pop_size=10,
+                      params={"MISO": {"levy_s": 0.01}})[0]
+    assert json.loads(other.params)["levy_s"] == 0.01 and other.key != default.key
+    # Giving a default explicitly is the same run as not giving it.
+    same = make_grid(["MISO"], "classic:sphere:3", runs=1, max_iter=20, pop_size=10,
+                     params={"MISO": {"levy_s": stored["levy_s"]}})[0]
+    assert same.key == default.key

@@ -234,6 +234,22 @@ def run_seed(base_seed: int, problem: str, run: int) -> int:
     return int(ss.generate_state(1, dtype=np.uint64)[0])
 
 
+def resolved_params(algorithm: str, params: dict[str, Any] | None) -> dict[str, Any]:
+    """Every parameter of ``algorithm`` with its value in this run: the library's defaults, then ``params``.
+
+    The store keys runs by these, so a run made under other defaults (an older version of the
+    library) is not mistaken for a finished one. Unknown names are kept: the run reports them.
+    """
+    if params is not None and not isinstance(params, dict):
+        raise ValueError(f"algorithm parameters must be a dict, got {params!r}")
+    from miso_cpp import methods
+
+    spec = next((m for m in methods() if m["name"].lower() == algorithm.lower()), None)
+    out = {q["name"]: q["default"] for q in (spec["params"] if spec else [])}
+    out.update(params or {})
+    return out
+
+
 def canonical_params(params: dict[str, Any] | None) -> str:
     """Parameters as a canonical JSON string (sorted keys): part of a run's identity."""
     if params is None:
@@ -333,11 +349,14 @@ def make_grid(
         if not any(name.lower() == a.lower() for a in algs):
             raise ValueError(f"parameters given for {name!r}, which is not in the grid's algorithms {algs}")
     keys = expand_problems(problems)
+    run_params = {
+        a: canonical_params(resolved_params(a, next((v for k, v in params.items() if k.lower() == a.lower()), None)))
+        for a in algs
+    }
     tasks = []
     for key in keys:
         for a in algs:
-            p = next((v for k, v in params.items() if k.lower() == a.lower()), None)
             for r in indices:
                 tasks.append(Task(a, key, r, int(base_seed), int(pop_size), max_iter, max_evals,
-                                  canonical_params(p), constraint_handling, bool(record_diagnostics)))
+                                  run_params[a], constraint_handling, bool(record_diagnostics)))
     return tasks
