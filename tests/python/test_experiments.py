@@ -223,6 +223,14 @@ def test_friedman_against_scipy():
                                scipy_stats.rankdata(table.to_numpy(), axis=1).mean(axis=0))
 
 
+def test_friedman_note_with_two_algorithms_says_undefined_not_nan():
+    df = synthetic_runs()
+    two = df[df["algorithm"].isin(["A", "B"])]
+    note = tables.friedman_table(two).note
+    assert "not defined for 2 algorithms" in note and "nan" not in note
+    assert "chi2 = " in tables.friedman_table(df).note
+
+
 def test_wtl_counts_best_worst_and_ties():
     ave = pd.DataFrame({"A": [1.0, 2.0, 5.0], "B": [2.0, 2.0, 5.0], "C": [3.0, 1.0, 5.0]})
     c = stats.wtl(ave)

@@ -242,8 +242,12 @@ def friedman_table(df: Any) -> Table | None:
     for col in cols:
         if col.endswith("Ave. Rank"):
             cells[col] = [f"{v:.2f}" if not pd.isna(v) else "-" for v in cells[col]]
-    note = "Friedman test over the functions: " + "; ".join(
-        f"{g}: chi2 = {res[g]['statistic']:.4g}, p = {res[g]['pvalue']:.4g}" for g in groups)
+    def test_text(g: str) -> str:
+        if pd.isna(res[g]["statistic"]):  # friedmanchisquare needs three algorithms and two functions
+            return f"{g}: not defined for {len(res[g]['ranks'])} algorithms"
+        return f"{g}: chi2 = {res[g]['statistic']:.4g}, p = {res[g]['pvalue']:.4g}"
+
+    note = "Friedman test over the functions: " + "; ".join(test_text(g) for g in groups)
     return Table("friedman", "Friedman mean rank on each suite (paper Table 15)", cells,
                  pd.DataFrame(bold, index=cells.index), note)
 
