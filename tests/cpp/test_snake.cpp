@@ -287,3 +287,23 @@ TEST_CASE("exploration_bounds: the reference file's dimension-1 step versus each
         CHECK(ra.x == rb.x);
     }
 }
+
+TEST_CASE("inverse_cbrt: x^(-1/3) to 1e-15 over the range Mantegna's v² can take") {
+    double worst = 0.0;
+    for (double e = -40.0; e <= 40.0; e += 0.001) {
+        const double x = std::pow(10.0, e);
+        const double ref = 1.0 / std::cbrt(x);
+        worst = std::max(worst, std::abs(detail::inverse_cbrt(x) - ref) / ref);
+    }
+    CHECK(worst < 1e-15);
+    CHECK(detail::inverse_cbrt(8.0) == doctest::Approx(0.5).epsilon(1e-15));
+    CHECK(detail::inverse_cbrt(0.001) == doctest::Approx(10.0).epsilon(1e-15));
+    // The step itself: u / |v|^(2/3) against the library's cube root on the same draws.
+    Rng a(9), b(9);
+    const double sigma = Rng::mantegna_sigma(1.5);
+    for (int k = 0; k < 10000; ++k) {
+        const double u = b.normal() * sigma, v = b.normal();
+        const double step = a.mantegna(1.5, sigma);
+        CHECK(step == doctest::Approx(u / std::cbrt(v * v)).epsilon(1e-14));
+    }
+}

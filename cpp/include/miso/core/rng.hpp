@@ -11,12 +11,27 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
 namespace miso {
 
 namespace detail {
+
+/// x^(-1/3) for a finite x > 0 (a normal number): a bit-level first guess (relative error < 3.5e-2)
+/// and four multiply-only Newton steps y ← y(4 − x y³)/3, accurate to 1e-15 relative. It replaces
+/// 1/cbrt in Mantegna's step, where a library call was a third of MISO's cost, and being plain
+/// IEEE arithmetic it gives the same bits on every platform.
+inline double inverse_cbrt(double x) {
+    std::uint64_t i = 0;
+    std::memcpy(&i, &x, sizeof i);
+    i = 0x553ef0ff289dd796ULL - i / 3;
+    double y = 0.0;
+    std::memcpy(&y, &i, sizeof y);
+    for (int k = 0; k < 4; ++k) y = y * (4.0 - x * y * y * y) * (1.0 / 3.0);
+    return y;
+}
 
 /// Ziggurat tables for 128 blocks (Doornik 2005): R = 3.442619855899 starts the tail, each block
 /// has area V = 9.91256303526217e-3; x[0] = V / φ(R), x[1] = R, x[i] = sqrt(−2 ln(V / x[i−1] + φ(x[i−1]))),
@@ -179,9 +194,10 @@ public:
     double mantegna(double beta, double sigma) {
         const double u = normal() * sigma;
         const double v = normal();
-        // |v|^(1/β); β = 1.5 (every use in the paper) as a cube root of v², several times faster than pow.
-        const double denom = beta == 1.5 ? std::cbrt(v * v) : std::pow(std::abs(v), 1.0 / beta);
-        return u / denom;
+        // β = 1.5 (every use in the paper): |v|^(-2/3) = (v²)^(-1/3) without a library call. v = 0
+        // (probability 2^-53 per draw) keeps the division, whose ±inf the Evaluator clips.
+        if (beta == 1.5 && v != 0.0) return u * detail::inverse_cbrt(v * v);
+        return u / std::pow(std::abs(v), 1.0 / beta);
     }
 
     /// σ of Mantegna's algorithm, Eq. (23): (Γ(1+β) sin(πβ/2) / (Γ((1+β)/2) β 2^((β-1)/2)))^(1/β).
