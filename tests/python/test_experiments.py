@@ -316,3 +316,17 @@ def test_runs_are_keyed_by_every_parameter_value_not_only_the_given_ones():
     same = make_grid(["MISO"], "classic:sphere:3", runs=1, max_iter=20, pop_size=10,
                      params={"MISO": {"levy_s": stored["levy_s"]}})[0]
     assert same.key == default.key
+
+
+def test_grid_runs_each_ablation_as_itself(tmp_path):
+    """The stored (resolved) parameters of DSO/LSO/BSO must keep their strategies switched off."""
+    tasks = make_grid(["SO", "DSO", "LSO", "BSO", "MISO"], "cec2022:F1:10", runs=1, max_iter=60)
+    for t in tasks:
+        p = json.loads(t.params)
+        if t.algorithm in ("DSO", "LSO", "BSO", "MISO"):
+            assert (p["use_disturbance"], p["use_levy"], p["use_brownian"]) == {
+                "DSO": (1, 0, 0), "LSO": (0, 1, 0), "BSO": (0, 0, 1), "MISO": (1, 1, 1)}[t.algorithm]
+    with ResultStore(tmp_path / "abl.sqlite") as db:
+        run_grid(tasks, db, executor="serial", progress=False)
+        fun = db.runs().set_index("algorithm")["fun"]
+    assert len(set(fun.round(12))) == 5

@@ -236,3 +236,24 @@ def test_bad_objective_values():
         miso_cpp.minimize(lambda X: np.zeros(3), [(0, 1)], max_iter=2, vectorized=True)
     with pytest.raises(ValueError, match="bounds are required"):
         miso_cpp.minimize(lambda x: 0.0)
+
+
+@pytest.mark.parametrize("method", miso_cpp.method_names())
+def test_the_listed_defaults_are_the_defaults(method):
+    """methods() reports each algorithm's own defaults (DSO/LSO/BSO differ from MISO's struct):
+    passing them explicitly is the same run as passing nothing, bit for bit."""
+    spec = next(m for m in miso_cpp.methods() if m["name"] == method)
+    defaults = {p["name"]: p["default"] for p in spec["params"]}
+    f = lambda x: float(np.sum((x - 0.3) ** 2)) + 1.0  # noqa: E731
+    a = miso_cpp.minimize(f, [(-1, 1)] * 4, method=method, seed=5, max_iter=30, pop_size=12)
+    b = miso_cpp.minimize(f, [(-1, 1)] * 4, method=method, seed=5, max_iter=30, pop_size=12, options=defaults)
+    assert a.fun == b.fun and np.array_equal(a.x, b.x) and a.nfev == b.nfev
+
+
+def test_ablation_variants_list_their_switched_off_strategies():
+    uses = {m["name"]: {p["name"]: p["default"] for p in m["params"] if p["name"].startswith("use_")}
+            for m in miso_cpp.methods() if m["name"] in ("MISO", "DSO", "LSO", "BSO")}
+    assert uses["MISO"] == {"use_disturbance": 1, "use_levy": 1, "use_brownian": 1}
+    assert uses["DSO"] == {"use_disturbance": 1, "use_levy": 0, "use_brownian": 0}
+    assert uses["LSO"] == {"use_disturbance": 0, "use_levy": 1, "use_brownian": 0}
+    assert uses["BSO"] == {"use_disturbance": 0, "use_levy": 0, "use_brownian": 1}

@@ -480,12 +480,18 @@ template <class Derived, class P>
 class Algorithm : public Optimizer {
 public:
     using Params = P;
-    explicit Algorithm(P p = P{}) : m_p(p) {}
+    explicit Algorithm(P p = P{}) : m_p(p), m_defaults(p) {}
 
     std::unique_ptr<Optimizer> clone() const override {
         return std::make_unique<Derived>(static_cast<const Derived&>(*this));
     }
-    std::vector<ParamSpec> param_specs() const override { return P::table().specs(); }
+    /// The parameters with this algorithm's own defaults: a variant constructed with other
+    /// values than P{} (DSO, LSO, BSO from MISO's struct) reports those, not the struct's.
+    std::vector<ParamSpec> param_specs() const override {
+        std::vector<ParamSpec> specs = P::table().specs();
+        for (auto& s : specs) s.default_value = P::table().get(m_defaults, s.name, name());
+        return specs;
+    }
     void set_param(const std::string& n, double v) override { P::table().set(m_p, n, v, name()); }
     void set_param_choice(const std::string& n, const std::string& c) override {
         P::table().set_choice(m_p, n, c, name());
@@ -498,6 +504,9 @@ public:
 protected:
     void check_params() const override { m_p.check(); }
     P m_p;
+
+private:
+    P m_defaults;  ///< the values the algorithm was constructed with (param_specs' defaults)
 };
 
 }  // namespace miso
