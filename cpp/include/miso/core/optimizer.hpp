@@ -487,11 +487,7 @@ public:
     }
     /// The parameters with this algorithm's own defaults: a variant constructed with other
     /// values than P{} (DSO, LSO, BSO from MISO's struct) reports those, not the struct's.
-    std::vector<ParamSpec> param_specs() const override {
-        std::vector<ParamSpec> specs = P::table().specs();
-        for (auto& s : specs) s.default_value = P::table().get(m_defaults, s.name, name());
-        return specs;
-    }
+    std::vector<ParamSpec> param_specs() const override { return P::table().specs(m_defaults); }
     void set_param(const std::string& n, double v) override { P::table().set(m_p, n, v, name()); }
     void set_param_choice(const std::string& n, const std::string& c) override {
         P::table().set_choice(m_p, n, c, name());

@@ -47,21 +47,23 @@ class ParamTable {
 public:
     ParamTable& add(double P::*field, std::string name, std::string doc, double lo = -inf, double hi = inf,
                     bool integer = false) {
-        P defaults{};
-        m_entries.push_back({ParamSpec{std::move(name), std::move(doc), defaults.*field, lo, hi, integer, {}}, field});
+        m_entries.push_back({ParamSpec{std::move(name), std::move(doc), 0.0, lo, hi, integer, {}}, field});
         return *this;
     }
     ParamTable& add_choice(double P::*field, std::string name, std::string doc, std::vector<std::string> choices) {
-        P defaults{};
         const double hi = static_cast<double>(choices.size()) - 1.0;
-        m_entries.push_back(
-            {ParamSpec{std::move(name), std::move(doc), defaults.*field, 0.0, hi, true, std::move(choices)}, field});
+        m_entries.push_back({ParamSpec{std::move(name), std::move(doc), 0.0, 0.0, hi, true, std::move(choices)}, field});
         return *this;
     }
 
-    std::vector<ParamSpec> specs() const {
+    /// The specs with their defaults read from `defaults`: P{} for most algorithms, the values a
+    /// variant is constructed with otherwise (DSO, LSO and BSO share MISO's struct).
+    std::vector<ParamSpec> specs(const P& defaults = P{}) const {
         std::vector<ParamSpec> out;
-        for (const auto& e : m_entries) out.push_back(e.spec);
+        for (const auto& e : m_entries) {
+            out.push_back(e.spec);
+            out.back().default_value = defaults.*(e.field);
+        }
         return out;
     }
 
