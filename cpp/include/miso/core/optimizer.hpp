@@ -258,7 +258,8 @@ struct PolishData {
     std::exception_ptr error;
     bool stopped = false;
     detail::StopRun stop{Status::success, ""};
-    Vec x;         ///< the point NLopt asked for last
+    Vec x;         ///< the point NLopt asked for last, as it asked
+    Vec clipped;   ///< that point clipped by the Evaluator (kept to reuse its storage)
     Vec g;         ///< its constraint values (native mode)
     bool have_g = false;
 };
@@ -267,8 +268,8 @@ struct PolishData {
 inline bool polish_evaluate(PolishData* d, unsigned n, const double* x, Fitness& fit) {
     try {
         d->x = Eigen::Map<const Vec>(x, static_cast<Index>(n));
-        Vec clipped = d->x;
-        fit = d->ev->evaluate(clipped);
+        d->clipped = d->x;  // evaluate() clips in place; d->x must stay NLopt's point for the constraint call
+        fit = d->ev->evaluate(d->clipped);
         if (d->native) {
             d->g = d->ev->last_constraints();
             d->have_g = true;
