@@ -22,6 +22,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from .experiments.reproduce import FIGURE_KINDS as _FIGURE_KINDS
 from .registry import REFERENCE, RUN_DEFAULTS
 
 __all__ = ["main", "build_parser"]
@@ -72,8 +73,7 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--db", default=_DEFAULT_DB)
     pl.add_argument("--out", default="results/figures")
     pl.add_argument("--kind", default="all",
-                    help="comma-separated: convergence, box, friedman, radar, exploration, diversity, ablation, "
-                         "qualitative, or all")
+                    help=f"comma-separated: {', '.join(_FIGURE_KINDS)}, or all")
     pl.add_argument("--algorithms", default=None, help="restrict the comparison figures to these algorithms")
     pl.add_argument("--format", default="png,pdf")
 
@@ -199,9 +199,6 @@ def _formats(text: str, allowed: Sequence[str], what: str) -> list[str]:
     if bad or not formats:
         raise ValueError(f"unknown {what} format {bad[0] if bad else text!r}; use {', '.join(allowed)}")
     return formats
-
-
-_FIGURE_KINDS = ("convergence", "box", "friedman", "radar", "exploration", "diversity", "ablation", "qualitative")
 
 
 def _need_matplotlib(command: str) -> None:

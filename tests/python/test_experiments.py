@@ -297,6 +297,24 @@ def test_paper_comparison_lines_up_with_the_reference_csv(tmp_path):
     assert math.isfinite(float(t.cells.loc["F1", "MISO ours"]))
 
 
+def test_paper_agreement_counts_functions_within_the_papers_std():
+    """Runs built from the paper's own Table 7 Ave/Std for MISO: every Ave is within the Std on the
+    first three functions; F4 is moved by three paper Stds and must be counted outside."""
+    cec = pd.read_csv(tables.PAPER_DATA_DIR / "cec_tables.csv")
+    t7 = cec[(cec["table"] == "Table 7") & (cec["algorithm"] == "MISO")].set_index(["func", "stat"])["value"]
+    rows = []
+    for f in range(1, 5):
+        ave, std = t7[(f, "Ave")], t7[(f, "Std")]
+        shift = 3.0 * std if f == 4 else 0.0
+        for v in (-1.0, 1.0):  # two runs: mean = ave + shift, sample Std = sqrt(2) * 0.1 * std
+            rows.append({"algorithm": "MISO", "problem": f"cec2022:F{f}:10", "run": int(v > 0),
+                         "fun": ave + shift + 0.1 * std * v})
+    comp = {t.name: t for t in tables.paper_comparison(pd.DataFrame(rows))}
+    agree = comp["agreement_cec2022_d_10"].cells.loc["MISO"]
+    assert agree["functions"] == 4 and agree["within paper Std"] == 3 and agree["within both Stds"] == 3
+    assert agree["outside both Stds"] == "F4" and agree["ours lower"] == 0
+
+
 def test_runs_are_keyed_by_every_parameter_value_not_only_the_given_ones():
     """A store made under other defaults must not pass for finished runs of this version."""
     from miso_cpp import methods

@@ -6,6 +6,7 @@ paper                           function here
 Figs 7, 10 (convergence)        :func:`convergence` (median best-so-far error, IQR band)
 Fig 13 (ablation curves)        :func:`convergence` with SO, DSO, LSO, BSO, MISO
 Figs 9, 12 (box plots)          :func:`boxplots`
+Fig 8 (ranking Sankey)          :func:`ranking_sankey`
 Fig 11 (Friedman stacked bars)  :func:`friedman_bars`
 Fig 22 (radar of ranks)         :func:`radar`
 Fig 5 (exploration/exploit.)    :func:`exploration`
@@ -33,7 +34,7 @@ from .store import ResultStore
 from .tables import _order
 
 __all__ = ["boxplots", "convergence", "convergence_evaluations", "diversity", "ecdf_targets", "exploration",
-           "friedman_bars", "qualitative", "radar", "save"]
+           "friedman_bars", "qualitative", "radar", "ranking_sankey", "save"]
 
 
 def _plt():
@@ -314,6 +315,123 @@ def friedman_bars(df: Any, title: str = "Ranks per function") -> Any:
         ax.legend(fontsize=7, ncol=2, loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)
     fig.suptitle(title + " (ties share the lower rank)")
     fig.tight_layout()
+    return fig
+
+
+def _ribbon(ax: Any, x0: float, y0: tuple[float, float], x1: float, y1: tuple[float, float], color: Any,
+            alpha: float = 0.55) -> None:
+    """A band from the interval y0 at x0 to the interval y1 at x1 with smoothstep edges."""
+    x = np.linspace(x0, x1, 40)
+    s = (x - x0) / (x1 - x0)
+    s = s * s * (3.0 - 2.0 * s)
+    lo = y0[0] + (y1[0] - y0[0]) * s
+    hi = y0[1] + (y1[1] - y0[1]) * s
+    ax.fill_between(x, lo, hi, color=color, alpha=alpha, lw=0)
+
+
+def ranking_sankey(df: Any, groups: Sequence[str] | None = None,
+                   title: str = "Friedman ranking across dimensions") -> Any:
+    """Fig 8: how each algorithm's Friedman rank flows across the dimensions of one suite.
+
+    Top: one column per group (e.g. CEC2017 at D = 30, 50, 100), the algorithms stacked by overall
+    Friedman rank (1 at the top) and each algorithm a band from column to column, so a crossing band
+    is a change of rank. Bottom, per group: the Sankey of per-function ranks, a band from each
+    algorithm to each rank position whose width is the number of functions on which it took that rank
+    (ties share the lower rank, as in :func:`friedman_bars`). The paper draws the flows without saying
+    what the widths are; counting functions per rank is what its text reads off the figure ("MISO
+    obtains the highest number of first places")."""
+    from . import stats
+
+    plt = _plt()
+    res = stats.friedman(df)
+    names = list(groups) if groups else list(res)
+    missing = [g for g in names if g not in res]
+    if missing:
+        raise ValueError(f"no Friedman ranking for {', '.join(missing)}; groups with rankings: {', '.join(res)}")
+    if len(names) < 2:
+        raise ValueError(f"a ranking flow needs at least two groups, got {names}")
+    algs = sorted(set.intersection(*[set(res[g]["per_function"].columns) for g in names]))
+    if len(algs) < 2:
+        raise ValueError("fewer than two algorithms are ranked in every group")
+    algs = _order(algs)
+    colors = _colors(algs)
+    n = len(algs)
+    fig = plt.figure(figsize=(max(9.0, 4.2 * len(names)), 11.5))
+    gs = fig.add_gridspec(2, len(names), height_ratios=(1.0, 1.15), hspace=0.28, wspace=0.35)
+    top = fig.add_subplot(gs[0, :])
+    width = 0.12
+    positions: list[dict[str, int]] = []
+    for gi, g in enumerate(names):
+        ranks = res[g]["ranks"].set_index("algorithm").loc[algs]
+        order = ranks.sort_values(["mean_rank"]).index.tolist()
+        positions.append({a: i for i, a in enumerate(order)})
+        for a, i in positions[-1].items():
+            y = n - 1 - i
+            top.add_patch(plt.Rectangle((gi - width / 2, y + 0.08), width, 0.84, color=colors[a], lw=0))
+            label = f"{i + 1}. {a} ({ranks.loc[a, 'mean_rank']:.2f})"
+            if gi == len(names) - 1:
+                top.text(gi + width / 2 + 0.03, y + 0.5, label, va="center", ha="left", fontsize=8)
+            elif gi == 0:
+                top.text(gi - width / 2 - 0.03, y + 0.5, label, va="center", ha="right", fontsize=8)
+            else:
+                top.text(gi, y + 0.5, f"{i + 1}", va="center", ha="center", fontsize=7, color="white")
+    for gi in range(len(names) - 1):
+        for a in algs:
+            y0 = n - 1 - positions[gi][a]
+            y1 = n - 1 - positions[gi + 1][a]
+            _ribbon(top, gi + width / 2, (y0 + 0.08, y0 + 0.92), gi + 1 - width / 2, (y1 + 0.08, y1 + 0.92),
+                    colors[a], alpha=0.85 if a == REFERENCE else 0.35)
+    top.set_xlim(-0.9, len(names) - 0.1)
+    top.set_ylim(-0.2, n + 0.2)
+    top.set_xticks(range(len(names)))
+    top.set_xticklabels(names)
+    top.set_yticks([])
+    for side in ("left", "right", "top", "bottom"):
+        top.spines[side].set_visible(False)
+    top.tick_params(axis="x", length=0)
+    top.set_title("overall Friedman rank (mean rank over the functions)", fontsize=10)
+    for gi, g in enumerate(names):
+        ax = fig.add_subplot(gs[1, gi])
+        per = res[g]["per_function"][algs]
+        nf = len(per)
+        nr = res[g]["per_function"].shape[1]
+        counts = {a: np.bincount(np.floor(per[a].to_numpy()).astype(int) - 1, minlength=nr) for a in algs}
+        gap = nf * 0.02
+        by_rank = positions[gi]
+        stacked = sorted(algs, key=lambda a: by_rank[a])
+        left_y, y = {}, 0.0
+        for a in reversed(stacked):
+            left_y[a] = y
+            y += nf + gap
+        right_total = np.sum([counts[a] for a in algs], axis=0)
+        right_y, y = {}, 0.0
+        for r in reversed(range(nr)):
+            right_y[r] = y
+            y += right_total[r] + gap
+        fill = {r: 0.0 for r in range(nr)}
+        for a in algs:
+            ax.add_patch(plt.Rectangle((-0.06, left_y[a]), 0.06, nf, color=colors[a], lw=0))
+            ax.text(-0.09, left_y[a] + nf / 2, a, ha="right", va="center", fontsize=7)
+            y_a = left_y[a]
+            for r in range(nr):
+                c = counts[a][r]
+                if not c:
+                    continue
+                y_r = right_y[r] + fill[r]
+                _ribbon(ax, 0.0, (y_a, y_a + c), 1.0, (y_r, y_r + c), colors[a],
+                        alpha=0.8 if a == REFERENCE else 0.4)
+                y_a += c
+                fill[r] += c
+        for r in range(nr):
+            h = right_total[r]
+            ax.add_patch(plt.Rectangle((1.0, right_y[r]), 0.06, max(h, 1e-9), color="0.35", lw=0))
+            ax.text(1.09, right_y[r] + h / 2, f"rank {r + 1} ({int(right_total[r])})", ha="left", va="center",
+                    fontsize=7)
+        ax.set_xlim(-0.55, 1.5)
+        ax.set_ylim(0, max(left_y[stacked[0]] + nf, y) + gap)
+        ax.axis("off")
+        ax.set_title(f"{g}: functions per rank", fontsize=9)
+    fig.suptitle(title, fontsize=12)
     return fig
 
 

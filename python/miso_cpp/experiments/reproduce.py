@@ -19,7 +19,7 @@ from typing import Any
 from .. import registry
 from .grid import Task, make_grid
 
-__all__ = ["ABLATION", "PAPER_ALGORITHMS", "Plan", "full_plan", "quick_plan", "reproduce", "write_figures"]
+__all__ = ["ABLATION", "FIGURE_KINDS", "PAPER_ALGORITHMS", "Plan", "full_plan", "quick_plan", "reproduce", "write_figures"]
 
 #: The twelve algorithms of Tables 4-23, in the paper's column order.
 PAPER_ALGORITHMS = registry.PAPER_ALGORITHMS
@@ -127,6 +127,11 @@ def full_plan(runs: int = 30, max_iter: int = registry.RUN_DEFAULTS["max_iter"],
                 report_algorithms=main)
 
 
+#: The figure kinds :func:`write_figures` draws, in order (``miso-cpp plot --kind`` takes these names).
+FIGURE_KINDS = ("convergence", "box", "friedman", "sankey", "radar", "exploration", "diversity", "ablation",
+                "qualitative")
+
+
 def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[str] = ("png", "pdf"),
                   kinds: Sequence[str] | None = None, report_algorithms: Sequence[str] | None = None,
                   log: Callable[[str], None] | None = None) -> list[Path]:
@@ -136,8 +141,7 @@ def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[st
     from .suites import is_application
 
     log = log or (lambda s: None)
-    kinds = list(kinds) if kinds else ["convergence", "box", "friedman", "radar", "exploration", "diversity",
-                                       "ablation", "qualitative"]
+    kinds = list(kinds) if kinds else list(FIGURE_KINDS)
     out = Path(out_dir)
     written: list[Path] = []
     main = df if not report_algorithms else df[df["algorithm"].isin(list(report_algorithms))]
@@ -170,6 +174,16 @@ def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[st
                 sdf = main[main["problem"].isin([k for ks in suite_groups.values() for k in ks])]
                 if len(sdf):
                     written += plots.save(plots.friedman_bars(sdf), out, "friedman_bars", formats)
+            elif kind == "sankey":
+                by_suite: dict[str, list[str]] = {}
+                for g, ks in suite_groups.items():
+                    by_suite.setdefault(problem_info(ks[0]).suite, []).append(g)
+                for suite, gs in by_suite.items():
+                    if len(gs) >= 2:
+                        gs = sorted(gs, key=lambda g: problem_info(suite_groups[g][0]).dim)
+                        written += plots.save(plots.ranking_sankey(main, gs, title=f"Friedman ranking on {suite} "
+                                                                   "across dimensions"),
+                                              out, f"ranking_sankey_{slug(suite)}", formats)
             elif kind == "radar":
                 if len(apps) >= 3:
                     written += plots.save(plots.radar(main, apps), out, "radar_applications", formats)

@@ -366,6 +366,29 @@ def paper_tables_dir(reference_dir: str | Path | None = None) -> Path:
     return ref
 
 
+def _agreement(t: Any, algs: Sequence[str], group: str, table_no: Any) -> Table:
+    """Per algorithm: on how many functions our Ave is within the paper's Std of the paper's Ave, within
+    the sum of both Stds, lower than the paper's, the median ratio, and the functions outside both Stds."""
+    pd = _pd()
+    rows = {}
+    for a in algs:
+        ta = t[t["algorithm"] == a]
+        gap = (ta["ours"] - ta["paper"]).abs()
+        within_paper = gap <= ta["paper_std"]
+        within_both = gap <= ta["paper_std"] + ta["ours_std"]
+        outside = ta.loc[~within_both, "func"].tolist()
+        rows[a] = {"functions": len(ta), "within paper Std": int(within_paper.sum()),
+                   "within both Stds": int(within_both.sum()), "ours lower": int((ta["ours"] < ta["paper"]).sum()),
+                   "median ours/paper": f"{float(np.nanmedian(ta['ratio'])):.3f}",
+                   "outside both Stds": ", ".join(outside) if outside else "-"}
+    cells = pd.DataFrame(rows).T
+    cells.index.name = "algorithm"
+    return Table(f"agreement_{_slug(group)}", f"Agreement with paper Table {table_no} on {group} (Ave, |ours - paper|)",
+                 cells.astype(object),
+                 note="within paper Std: |ours Ave - paper Ave| <= the paper's Std; within both Stds: <= the sum of "
+                      "the paper's and our Std (30 runs each); median ours/paper: ratio of raw f values (F* included)")
+
+
 def paper_comparison(df: Any, reference_dir: str | Path | None = None) -> list[Table]:
     """Our Ave (and Best/Median for applications) next to the paper's, for what both have.
 
@@ -384,7 +407,9 @@ def paper_comparison(df: Any, reference_dir: str | Path | None = None) -> list[T
     for group, sub in cec_ours.groupby(ours["info"].map(lambda i: i.group), sort=False):
         suite = sub["info"].iloc[0].suite
         dim = sub["info"].iloc[0].dim
-        paper = cec[(cec["suite"] == suite) & (cec["dim"] == dim) & (cec["stat"] == "Ave")]
+        block = cec[(cec["suite"] == suite) & (cec["dim"] == dim)]
+        paper = block[block["stat"] == "Ave"]
+        paper_std = block[block["stat"] == "Std"].set_index(["func", "algorithm"])["value"]
         rows = []
         for _, r in sub.iterrows():
             fnum = int(r["info"].func[1:])
@@ -393,6 +418,7 @@ def paper_comparison(df: Any, reference_dir: str | Path | None = None) -> list[T
                 continue
             pval = float(pv.iloc[0])
             rows.append({"func": r["info"].func, "algorithm": r["algorithm"], "ours": r["ave"], "paper": pval,
+                         "ours_std": r["std"], "paper_std": float(paper_std.get((fnum, r["algorithm"]), float("nan"))),
                          "ratio": r["ave"] / pval if pval not in (0.0,) else float("nan"), "order": fnum})
         if not rows:
             continue
@@ -408,6 +434,7 @@ def paper_comparison(df: Any, reference_dir: str | Path | None = None) -> list[T
         cells.index.name = "ID"
         no = reference_tables().get(group, (None,))[0]
         tables.append(Table(f"compare_{_slug(group)}", f"Ave on {group}: ours vs paper Table {no}", cells.astype(object)))
+        tables.append(_agreement(t, algs, group, no))
     app = pd.read_csv(app_path)
     rows = []
     for _, r in ours[[is_application(i) for i in ours["info"]]].iterrows():
