@@ -97,6 +97,9 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--sota", action="store_true",
                     help="MISO and the paper's best against L-SHADE, jSO, CMA-ES and NLopt's global methods at "
                          "the paper's, equal and the competitions' budgets (with --quick or --full)")
+    rp.add_argument("--blocks", default=None,
+                    help="with --sota: only these blocks, e.g. competition/cec2017_d10,equal (a protocol) or "
+                         "cec2022_d20 (every protocol)")
     _executor_args(rp)
 
     sub.add_parser("uav", help="the Table 17 UAV experiment (options: miso-cpp uav --help)", add_help=False)
@@ -298,6 +301,8 @@ def _cmd_reproduce(a: argparse.Namespace) -> int:
     _check_executor(a)
     if not a.no_figures:
         _need_matplotlib("reproduce (without --no-figures)")
+    if a.blocks is not None and not a.sota:
+        raise ValueError("--blocks applies to --sota only")
     if a.sota:
         return _cmd_reproduce_sota(a, full, formats)
     plan = full_plan(runs, a.iters, a.seed) if full else quick_plan(runs, a.iters, a.seed)
@@ -309,14 +314,16 @@ def _cmd_reproduce(a: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce_sota(a: argparse.Namespace, full: bool, formats: list[str]) -> int:
-    from .experiments.sota import reproduce_sota
+    from .experiments.sota import parse_blocks, reproduce_sota
 
     if a.iters != RUN_DEFAULTS["max_iter"]:
         raise ValueError("--iters does not apply to --sota: its budgets are the protocols' own")
+    blocks = parse_blocks(a.blocks) if a.blocks is not None else None
     out = a.out or ("results/sota-full" if full else "results/sota-quick")
     _INTERRUPT_NOTE[0] = f"finished runs are stored under {out}; the same command resumes"
     reproduce_sota(not full, out, runs=a.runs, base_seed=a.seed, executor=a.executor, workers=a.workers,
-                   scheduler=a.scheduler, progress=not a.no_progress, figures=not a.no_figures, formats=formats)
+                   scheduler=a.scheduler, progress=not a.no_progress, figures=not a.no_figures, formats=formats,
+                   blocks=blocks)
     return 0
 
 

@@ -69,3 +69,23 @@ def test_equal_evaluations_are_equal_and_the_ranking_is_printed(tmp_path):
 def test_cli_refuses_iters_with_sota(tmp_path, capsys):
     assert main(["reproduce", "--sota", "--quick", "--iters", "50", "--out", str(tmp_path)]) == 2
     assert "--iters does not apply to --sota" in capsys.readouterr().err
+
+
+def test_blocks_by_name_protocol_or_suite():
+    names = [b.directory for b in sota.parse_blocks("competition/cec2017_d10, equal/cec2022_d20")]
+    assert names == ["competition/cec2017_d10", "equal/cec2022_d20"]
+    assert {b.protocol for b in sota.parse_blocks("competition")} == {"competition"}
+    assert len(sota.parse_blocks("competition")) == 5
+    assert [b.protocol for b in sota.parse_blocks("cec2017_d30")] == list(sota.PROTOCOLS)
+    assert len(sota.parse_blocks("equal,equal/cec2017_d10")) == 5  # a block named twice runs once
+    for bad in ("competition/cec2017_d20", "fast", ",", ""):
+        with pytest.raises(ValueError, match="unknown block|no block named"):
+            sota.parse_blocks(bad)
+
+
+def test_cli_blocks_are_checked_before_any_run(tmp_path, capsys):
+    assert main(["reproduce", "--sota", "--full", "--blocks", "equal/cec2017_d20", "--out", str(tmp_path)]) == 2
+    assert "unknown block 'equal/cec2017_d20'" in capsys.readouterr().err
+    assert not list(tmp_path.iterdir())
+    assert main(["reproduce", "--quick", "--blocks", "equal", "--out", str(tmp_path)]) == 2
+    assert "--blocks applies to --sota only" in capsys.readouterr().err

@@ -28,8 +28,8 @@ from typing import Any
 from .. import registry
 from .reproduce import Plan
 
-__all__ = ["PAPER_BEST", "PROTOCOLS", "SOTA_ALGORITHMS", "SotaBlock", "sota_algorithms", "sota_blocks",
-           "reproduce_sota"]
+__all__ = ["PAPER_BEST", "PROTOCOLS", "SOTA_ALGORITHMS", "SotaBlock", "parse_blocks", "sota_algorithms",
+           "sota_blocks", "reproduce_sota"]
 
 #: MISO, SO and the paper's best competitors (its Table 15 and ours: CSA, AVOA, GWO).
 PAPER_BEST = registry.PAPER_BEST
@@ -112,6 +112,26 @@ def sota_blocks(quick: bool) -> list[SotaBlock]:
     return [SotaBlock(p, s, d) for p in protocols for s, d in suites]
 
 
+def parse_blocks(text: str, quick: bool = False) -> list[SotaBlock]:
+    """Blocks named as their directories, comma-separated: ``competition/cec2017_d10,equal/cec2022_d20``.
+
+    A name may leave out the suite and dimension (``competition``: every block of that protocol in the
+    full variant) or the protocol (``cec2017_d30``: that suite and dimension under every protocol).
+    Raises ValueError naming the first name no block of the full variant matches."""
+    every = sota_blocks(quick=False)
+    chosen: list[SotaBlock] = []
+    names = [t.strip() for t in text.split(",") if t.strip()]
+    if not names:
+        raise ValueError(f"no block named in {text!r}; blocks: {', '.join(b.directory for b in every)}")
+    for name in names:
+        hit = [b for b in every if name in (b.directory, b.protocol, f"{b.suite}_d{b.dim}")]
+        if not hit:
+            raise ValueError(f"unknown block {name!r}; blocks are PROTOCOL/SUITE_dD of "
+                             f"{', '.join(b.directory for b in every)} (or a protocol, or SUITE_dD alone)")
+        chosen += [b for b in hit if b not in chosen]
+    return chosen
+
+
 def ranking_table(frames: dict[str, Any]) -> Any:
     """Friedman mean rank (over the functions, on the mean error) of every method in every block.
 
@@ -186,5 +206,6 @@ def reproduce_sota(quick: bool, out_dir: str | Path, *, runs: int | None = None,
                                     out / "figures", f"convergence_{slug}", formats)
         print(f"figures: {len(files)} files in {out / 'figures'}", file=stream)
     (out / "wall_time.txt").write_text(f"reproduce --sota {'--quick' if quick else '--full'}: {wall:.1f} s "
-                                      f"for {len(blocks)} blocks x {len(algs)} methods x {runs} runs\n")
+                                      f"for {len(blocks)} blocks ({', '.join(b.directory for b in blocks)}) x "
+                                      f"{len(algs)} methods x {runs} runs\n")
     return {"ranking": ranking, "wall_time": wall, "figures": files}
