@@ -187,6 +187,18 @@ def test_summary_matches_numpy():
     assert (row["best"], row["median"], row["worst"]) == (v.min(), np.median(v), v.max())
 
 
+def test_std_of_huge_values_is_finite_and_exact():
+    """CEC2017 F2 at D = 100 gives values near 1e160, whose squares overflow: the Std must stay finite."""
+    v = np.array([1.0, 2.0, 4.0]) * 1e160
+    assert stats.sample_std(v) == pytest.approx(np.std([1.0, 2.0, 4.0], ddof=1) * 1e160, rel=1e-14)
+    assert stats.sample_std([3.0, 3.0]) == 0.0 and math.isnan(stats.sample_std([1.0]))
+    assert math.isnan(stats.sample_std([1.0, float("inf")]))
+    df = pd.DataFrame({"algorithm": "A", "problem": "cec2017:F2:100", "run": range(3), "fun": v})
+    assert math.isfinite(stats.summary(df)["std"].iloc[0])
+    t = tables.results_table(df, "cec2017 D=100")
+    assert "Inf" not in t.to_markdown()
+
+
 def test_ranksum_against_scipy():
     df = synthetic_runs()
     t = stats.ranksum(df, "A")

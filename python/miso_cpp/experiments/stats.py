@@ -37,6 +37,7 @@ __all__ = [
     "ranksum_counts",
     "ranksum_test",
     "run_times",
+    "sample_std",
     "summary",
     "wtl",
 ]
@@ -66,10 +67,25 @@ def _algorithm_order(df: Any, order: Sequence[str] | None) -> list[str]:
     return [a for a in order if a in present] + [a for a in present if a not in order]
 
 
+def sample_std(values: Any) -> float:
+    """Standard deviation with ddof = 1 that does not overflow: the values are scaled by their largest
+    magnitude first, so runs near 1e160 (CEC2017 F2 at D = 100) give a finite Std instead of inf. Non-finite
+    values give NaN, as numpy's std does."""
+    v = np.asarray(values, dtype=float)
+    if v.size < 2:
+        return float("nan")
+    if not np.all(np.isfinite(v)):
+        return float("nan")
+    scale = float(np.max(np.abs(v)))
+    if scale == 0.0:
+        return 0.0
+    return scale * float(np.std(v / scale, ddof=1))
+
+
 def summary(df: Any, value: str = "fun") -> Any:
     """Best, Median, Worst, Ave, Std (ddof = 1) and the number of runs per (problem, algorithm)."""
     g = df.groupby(["problem", "algorithm"], sort=False)[value]
-    out = g.agg(best="min", median="median", worst="max", ave="mean", std=lambda s: s.std(ddof=1), runs="count")
+    out = g.agg(best="min", median="median", worst="max", ave="mean", std=sample_std, runs="count")
     return out.reset_index()
 
 

@@ -174,7 +174,7 @@ def results_table(df: Any, group: str) -> Table:
     algs = _order(sub["algorithm"])
     g = sub.groupby(["problem", "algorithm"])["fun"]
     ave = g.mean().unstack("algorithm").reindex(index=keys, columns=algs)
-    std = g.std(ddof=1).unstack("algorithm").reindex(index=keys, columns=algs)
+    std = g.agg(stats.sample_std).unstack("algorithm").reindex(index=keys, columns=algs)
     rows, bold_rows, index = [], [], []
     for k in keys:
         for label, frame in (("Ave", ave), ("Std", std)):
