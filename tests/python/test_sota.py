@@ -60,7 +60,9 @@ def test_equal_evaluations_are_equal_and_the_ranking_is_printed(tmp_path):
         paper = store.runs()
     spent = paper.groupby("algorithm")["nfev"].first().to_dict()
     assert spent["SO"] == 15030 and spent["GWO"] == 15000  # the paper's protocol: each method's own cost
-    assert (tmp_path / "sota_ranking.md").is_file()
+    md = (tmp_path / "sota_ranking.md").read_text()
+    best = ranking.index[0]
+    assert f"| {best} | {ranking.iloc[0, 0]:.2f} |" in md  # ranks printed as ranks, not 2.0000E+00
     figures = {p.name for p in (tmp_path / "figures").iterdir()}
     assert {"ecdf_equal_cec2022_D10.png", "convergence_equal_cec2022_D10.png"} <= figures
     assert "reproduce --sota --quick" in (tmp_path / "wall_time.txt").read_text()

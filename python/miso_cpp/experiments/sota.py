@@ -189,7 +189,7 @@ def reproduce_sota(quick: bool, out_dir: str | Path, *, runs: int | None = None,
     wall = time.perf_counter() - start
     ranking = ranking_table(frames)
     table = tables.Table("sota_ranking", "Friedman mean rank per block (lower is better)",
-                         ranking.astype(object),
+                         ranking.apply(lambda col: col.map(lambda v: f"{v:.2f}" if v == v else "-")),
                          note=f"{runs} runs per method and function, base seed {base_seed}; "
                               f"measured wall time {wall:.0f} s")
     print("\n" + table.to_markdown(), file=stream)
