@@ -7,7 +7,8 @@
 #include <nlopt.h>
 
 #include <algorithm>
-
+#include <cmath>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -28,20 +29,29 @@ double rosen(const double* x, unsigned n) {
 /// Records every value it returns, in order.
 class RecordingRosenbrock final : public Problem {
 public:
-    explicit RecordingRosenbrock(Index d) : m_lower(Vec::Constant(d, -2.0)), m_upper(Vec::Constant(d, 3.0)) {}
+    /// thread_safe = true lets NLopt's worker thread evaluate it (the run's thread waits meanwhile);
+    /// false hands every point to the run's thread.
+    explicit RecordingRosenbrock(Index d, bool thread_safe = false, std::size_t throw_at = 0)
+        : m_lower(Vec::Constant(d, -2.0)), m_upper(Vec::Constant(d, 3.0)), m_thread_safe(thread_safe),
+          m_throw_at(throw_at) {}
     Index dim() const override { return m_lower.size(); }
     const Vec& lower() const override { return m_lower; }
     const Vec& upper() const override { return m_upper; }
     double evaluate(const Eigen::Ref<const Vec>& x) const override {
         const Vec c = x;
+        if (m_throw_at > 0 && values.size() + 1 == m_throw_at) throw std::runtime_error("objective failed");
         values.push_back(rosen(c.data(), static_cast<unsigned>(c.size())));
+        threads.push_back(std::this_thread::get_id());
         return values.back();
     }
-    bool thread_safe() const override { return false; }
+    bool thread_safe() const override { return m_thread_safe; }
     mutable std::vector<double> values;
+    mutable std::vector<std::thread::id> threads;
 
 private:
     Vec m_lower, m_upper;
+    bool m_thread_safe;
+    std::size_t m_throw_at;
 };
 
 struct Plain {
@@ -83,11 +93,13 @@ Plain run_plain(nlopt_algorithm alg, Index d, std::uint64_t seed, int maxeval) {
 }  // namespace
 
 TEST_CASE("nlopt globals: the same evaluations as NLopt itself, through the Evaluator") {
+    for (const bool thread_safe : {false, true})
     for (const std::string name : kMethods) {
         CAPTURE(name);
+        CAPTURE(thread_safe);
         const auto alg = nlopt_algorithm_from_string(std::string(name).substr(6).c_str());
         REQUIRE(static_cast<int>(alg) >= 0);
-        RecordingRosenbrock problem(4);
+        RecordingRosenbrock problem(4, thread_safe);
         RunOptions o;
         o.pop_size = 25;
         o.max_iter = 0;
@@ -104,6 +116,37 @@ TEST_CASE("nlopt globals: the same evaluations as NLopt itself, through the Eval
         CHECK(r.f == *std::min_element(first.begin(), first.end()));
         CHECK(r.history.nfev.size() == static_cast<std::size_t>(1500 / 25 + 1));
         CHECK(r.history.nfev[1] == 25);
+        // Where the objective ran: NLopt's worker for a thread-safe problem, else the run's thread.
+        const auto here = std::this_thread::get_id();
+        const auto on_run_thread = std::count(problem.threads.begin(), problem.threads.end(), here);
+        CHECK(on_run_thread == (thread_safe ? 0 : 1500));
+    }
+}
+
+TEST_CASE("nlopt globals: stops and an objective's exception on the worker thread end the run cleanly") {
+    for (const std::string name : kMethods) {
+        CAPTURE(name);
+        RunOptions o;
+        o.pop_size = 10;
+        o.max_iter = 0;
+        o.max_evals = 400;
+        o.seed = 3;
+        auto opt = make_optimizer(name);
+        RecordingRosenbrock failing(3, true, 137);
+        CHECK_THROWS_WITH_AS(opt->run(failing, o), "objective failed", std::runtime_error);
+        CHECK(failing.values.size() == 136);
+        // stopval reached part-way through an iteration: the run stops at that evaluation.
+        RecordingRosenbrock handed(3, false), direct(3, true);
+        o.stopval = 50.0;
+        const Result a = opt->run(handed, o);
+        const Result b = opt->clone()->run(direct, o);
+        CHECK(a.status == b.status);
+        CHECK(a.nfev == b.nfev);
+        CHECK(handed.values == direct.values);
+        // The optimizer that saw the exception is reusable: no NLopt thread was left waiting.
+        o.stopval = -HUGE_VAL;
+        RecordingRosenbrock again(3, true);
+        CHECK(opt->run(again, o).nfev == 400);
     }
 }
 

@@ -7,13 +7,18 @@
 // the callbacks and the results store with every other method, and compare at equal evaluations.
 //
 // NLopt owns its loop (nlopt_optimize returns only at the end), while the run loop drives
-// iterations. So NLopt runs on a worker thread whose objective hands each point to the run's
-// thread and waits for its value: one iteration of the run loop is pop_size evaluations that
-// NLopt asked for, in its order (history, callbacks and diagnostics then have the usual shape; the
-// population reported is the last pop_size points evaluated). The worker never touches the problem
-// or the Evaluator, so a Python objective is called on the run's thread as always. NLopt's own
-// random numbers come from nlopt_srand, seeded from the run's Rng on the worker thread (NLopt's
-// generator state is thread-local), so a seed gives the same run at any thread count.
+// iterations. So NLopt runs on a worker thread, and one iteration of the run loop is pop_size
+// evaluations that NLopt asked for, in its order (history, callbacks and diagnostics then have the
+// usual shape; the population reported is the last pop_size points evaluated). Only one of the two
+// threads runs at any time. How a value reaches NLopt depends on the problem:
+//  - thread_safe() problems (every C++ problem): the run's thread grants the worker an iteration's
+//    evaluations and waits; the worker evaluates them through the run's Evaluator itself. A hand-off
+//    per point costs two thread wake-ups, about ten times a CEC evaluation at D = 10.
+//  - other problems (a Python objective): the worker hands each point to the run's thread and waits
+//    for its value, so the objective is called on the run's thread as always.
+// Both give the same points in the same order. NLopt's own random numbers come from nlopt_srand,
+// seeded from the run's Rng on the worker thread (NLopt's generator state is thread-local), so a seed
+// gives the same run at any thread count.
 //
 // Decisions (docs/algorithms/nlopt-globals.md):
 //  - NLopt is given no stopping criterion: the run's budget, iterations or other stops end it.
@@ -29,6 +34,8 @@
 #include <nlopt.h>
 
 #include <condition_variable>
+#include <exception>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
@@ -102,9 +109,13 @@ inline double population_of(const NloptPopulationParams& p) { return p.populatio
 inline double population_of(const NloptNoParams&) { return 0.0; }
 inline double population_of(const NloptMlslParams& p) { return p.population; }
 
-/// NLopt on a worker thread, asking the run's thread for one objective value at a time.
+/// NLopt on a worker thread, asking the run's thread for one objective value at a time, or evaluating
+/// a granted number of points itself.
 class NloptWorker {
 public:
+    /// Evaluates one point NLopt asked for and returns the value NLopt minimises.
+    using Evaluate = std::function<double(const Vec&)>;
+
     NloptWorker(nlopt_algorithm algorithm, nlopt_algorithm local, unsigned population, const Vec& lower,
                 const Vec& upper, Vec x0, unsigned long seed)
         : m_x(std::move(x0)) {
@@ -140,10 +151,52 @@ public:
         }
         m_cv.notify_all();
     }
+    /// Lets the worker evaluate up to `quota` points itself with `evaluate` while this thread waits.
+    /// Returns how many it evaluated: fewer when NLopt returned on its own (then finished_code()).
+    /// An exception thrown by `evaluate` (a stop of the run, an objective's error) ends NLopt and is
+    /// rethrown here.
+    Index evaluate_on_worker(Index quota, const Evaluate& evaluate) {
+        std::unique_lock<std::mutex> lock(m_mutex);
+        m_cv.wait(lock, [this] { return m_state == State::asked || m_state == State::finished; });
+        if (m_state == State::finished) return 0;
+        m_evaluate = &evaluate;
+        m_quota = quota;
+        m_state = State::granted;
+        m_cv.notify_all();
+        m_cv.wait(lock, [this] {
+            return (m_state == State::asked && m_quota == 0) || m_state == State::finished;
+        });
+        m_evaluate = nullptr;
+        const Index done = quota - m_quota;
+        m_quota = 0;
+        if (m_error) {
+            std::exception_ptr e = m_error;
+            m_error = nullptr;
+            std::rethrow_exception(e);
+        }
+        return done;
+    }
     nlopt_result finished_code() const { return m_code; }
 
 private:
-    enum class State { running, asked, answered, finished };
+    enum class State { running, asked, answered, granted, finished };
+
+    /// On the worker, with the lock held and a grant left: evaluates m_x without the lock.
+    static double evaluate_granted(NloptWorker* self, std::unique_lock<std::mutex>& lock) {
+        --self->m_quota;
+        self->m_state = State::running;
+        const Evaluate* evaluate = self->m_evaluate;
+        lock.unlock();
+        try {
+            return (*evaluate)(self->m_x);
+        } catch (...) {
+            lock.lock();
+            self->m_error = std::current_exception();
+            self->m_quota = 0;
+            nlopt_force_stop(self->m_opt);
+            return HUGE_VAL;
+        }
+    }
 
     static double objective(unsigned n, const double* x, double* grad, void* data) {
         (void)grad;
@@ -154,13 +207,17 @@ private:
             return HUGE_VAL;
         }
         self->m_x = Eigen::Map<const Vec>(x, static_cast<Index>(n));
+        if (self->m_quota > 0) return evaluate_granted(self, lock);  // within a grant: no hand-off
         self->m_state = State::asked;
         self->m_cv.notify_all();
-        self->m_cv.wait(lock, [self] { return self->m_state == State::answered || self->m_abort; });
+        self->m_cv.wait(lock, [self] {
+            return self->m_state == State::answered || self->m_state == State::granted || self->m_abort;
+        });
         if (self->m_abort) {
             nlopt_force_stop(self->m_opt);
             return HUGE_VAL;
         }
+        if (self->m_state == State::granted) return evaluate_granted(self, lock);
         self->m_state = State::running;
         return self->m_f;
     }
@@ -204,6 +261,9 @@ private:
     std::condition_variable m_cv;
     State m_state = State::running;
     bool m_abort = false;
+    Index m_quota = 0;
+    const Evaluate* m_evaluate = nullptr;
+    std::exception_ptr m_error;
     Vec m_x;
     double m_f = 0.0;
     nlopt_opt m_opt = nullptr;
@@ -246,14 +306,36 @@ protected:
             const Index m = std::min<Index>(ctx.init.cols(), ctx.N);
             for (; k < m; ++k) evaluate_into(ctx, k, ctx.init.col(k));
         }
+        const double penalty = ctx.ev.options().penalty;
         try {
-            for (; k < ctx.N; ++k) {
-                if (!m_worker) start(ctx);
-                Vec x;
-                while (!m_worker->next_point(x)) start(ctx);  // NLopt returned on its own: restart
-                const Fitness fit = evaluate_into(ctx, k, x);
-                const double penalty = ctx.ev.options().penalty;
-                m_worker->answer(fit.v > 0.0 ? fit.f + penalty * fit.v : fit.f);
+            if (ctx.ev.problem().thread_safe()) {
+                const detail::NloptWorker::Evaluate evaluate = [&](const Vec& x) {
+                    const Fitness fit = evaluate_into(ctx, k++, x);
+                    return fit.v > 0.0 ? fit.f + penalty * fit.v : fit.f;
+                };
+                bool fresh = false;
+                while (k < ctx.N) {
+                    if (!m_worker) {
+                        start(ctx);
+                        fresh = true;
+                    }
+                    const Index granted = ctx.N - k;
+                    const Index done = m_worker->evaluate_on_worker(granted, evaluate);
+                    if (done == 0 && fresh) throw_returned_without_a_point();
+                    fresh = false;
+                    if (done < granted) m_worker.reset();  // NLopt returned on its own: restart
+                }
+            } else {
+                for (; k < ctx.N; ++k) {
+                    if (!m_worker) start(ctx);
+                    Vec x;
+                    if (!m_worker->next_point(x)) {  // NLopt returned on its own: restart
+                        start(ctx);
+                        if (!m_worker->next_point(x)) throw_returned_without_a_point();
+                    }
+                    const Fitness fit = evaluate_into(ctx, k, x);
+                    m_worker->answer(fit.v > 0.0 ? fit.f + penalty * fit.v : fit.f);
+                }
             }
         } catch (...) {
             m_worker.reset();  // a stop or an objective's exception ends NLopt before it propagates
@@ -263,6 +345,12 @@ protected:
     }
 
 private:
+    [[noreturn]] void throw_returned_without_a_point() const {
+        throw std::runtime_error(name() + ": NLopt returned " +
+                                 nlopt_result_to_string(m_worker->finished_code()) +
+                                 " before asking for any point");
+    }
+
     Fitness evaluate_into(Context& ctx, Index k, const Eigen::Ref<const Vec>& x) {
         this->m_X.col(k) = x;
         const Fitness fit = ctx.ev.evaluate(this->m_X.col(k));
