@@ -471,3 +471,32 @@ TEST_CASE("polish: a failure of NLopt is reported, never a silent success") {
         CHECK(std::isfinite(r.f));
     }
 }
+
+TEST_CASE("contract: a choice parameter is set by name or by index and reports its name") {
+    for (const auto& name : all_names()) {
+        CAPTURE(name);
+        auto opt = make_optimizer(name);
+        for (const auto& s : opt->param_specs()) {
+            if (s.choices.empty()) {
+                CHECK_THROWS_AS(opt->get_param_choice(s.name), std::invalid_argument);
+                continue;
+            }
+            CAPTURE(s.name);
+            // The spec's default is an index of its choices, and the fresh object is at it.
+            CHECK(opt->get_param(s.name) == s.default_value);
+            CHECK(opt->get_param_choice(s.name) == s.choices[static_cast<std::size_t>(s.default_value)]);
+            for (std::size_t i = 0; i < s.choices.size(); ++i) {
+                opt->set_param_choice(s.name, s.choices[i]);
+                CHECK(opt->get_param(s.name) == static_cast<double>(i));
+                CHECK(opt->get_param_choice(s.name) == s.choices[i]);
+            }
+            for (std::size_t i = s.choices.size(); i-- > 0;) {
+                opt->set_param(s.name, static_cast<double>(i));
+                CHECK(opt->get_param_choice(s.name) == s.choices[i]);
+            }
+            CHECK_THROWS_AS(opt->set_param(s.name, static_cast<double>(s.choices.size())), std::invalid_argument);
+            CHECK_THROWS_AS(opt->set_param(s.name, 0.5), std::invalid_argument);
+            CHECK_THROWS_AS(opt->set_param_choice(s.name, "no_such_choice"), std::invalid_argument);
+        }
+    }
+}

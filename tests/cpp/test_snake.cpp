@@ -115,8 +115,8 @@ TEST_CASE("DF of Eq. (14): range, mean and distribution") {
     }
     // The other readings of Eq. (14).
     MISOParams b = p, c = p;
-    b.df_formula = 1;
-    c.df_formula = 2;
+    b.df_formula = MISOParams::DfFormula::sin_2pi_r;
+    c.df_formula = MISOParams::DfFormula::half_sin_2pi_r;
     CHECK(MS::disturbance_factor(b, 0.25, 0, 500) == doctest::Approx(2.0));
     CHECK(MS::disturbance_factor(c, 0.25, 0, 500) == doctest::Approx(1.0));
     CHECK(MS::disturbance_factor(c, 0.75, 0, 500) == doctest::Approx(0.0));
@@ -218,8 +218,12 @@ TEST_CASE("MISO's second half moves every snake around the food") {
 
 TEST_CASE("MISO options are reachable by name") {
     auto m = make_optimizer("MISO");
+    CHECK(m->get_param_choice("branch_test") == "temp");
     m->set_param_choice("branch_test", "q");
     CHECK(m->get_param("branch_test") == 1.0);
+    CHECK(m->get_param_choice("branch_test") == "q");
+    CHECK_THROWS_WITH_AS(m->get_param_choice("levy_beta"), doctest::Contains("not a choice parameter"),
+                         std::invalid_argument);
     CHECK_THROWS_WITH_AS(m->set_param_choice("branch_test", "bogus"), doctest::Contains("expected one of: temp, q"),
                          std::invalid_argument);
     CHECK_THROWS_WITH_AS(m->set_param("levy_beta", 3.0), doctest::Contains("invalid value 3 for parameter 'levy_beta'"),

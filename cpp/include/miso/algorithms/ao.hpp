@@ -28,14 +28,16 @@
 namespace miso {
 
 struct AOParams {
+    enum class Eq3Mean { individual, population };
+    enum class Reevaluate { reference, off };
     // clang-format off
     double alpha = 0.1;    ///< exploitation adjustment α of Eq. (13)
     double delta = 0.1;    ///< exploitation adjustment δ of Eq. (13)
     double r1 = 10.0;      ///< initial spiral radius r1 of Eq. (11)
     double u = 0.00565;    ///< spiral radius growth U of Eq. (11) (Table 3; the code has 0.0265)
     double omega = 0.005;  ///< spiral angle decrement ω of Eq. (12)
-    double eq3_mean = 0;   ///< 0 "individual" (the code: mean of the eagle's coordinates), 1 "population" (Eq. 4)
-    double reevaluate = 0; ///< 0 "reference": re-evaluate the population every iteration; 1 "off"
+    Eq3Mean eq3_mean = Eq3Mean::individual;      ///< "individual" (the code: mean of the eagle's coordinates), "population" (Eq. 4)
+    Reevaluate reevaluate = Reevaluate::reference;  ///< "reference": re-evaluate the population every iteration; "off"
     // clang-format on
 
     void check() const {}
@@ -52,11 +54,11 @@ struct AOParams {
                 .add_choice(&AOParams::eq3_mean, "eq3_mean",
                             "mean in Eq. (3): the eagle's own coordinates (reference code) or the population "
                             "mean of Eq. (4)",
-                            {"individual", "population"})
+                            {{"individual", Eq3Mean::individual}, {"population", Eq3Mean::population}})
                 .add_choice(&AOParams::reevaluate, "reevaluate",
                             "re-evaluate the whole population at the start of every iteration (reference code, "
                             "2NT evaluations) or not (NT + N)",
-                            {"reference", "off"});
+                            {{"reference", Reevaluate::reference}, {"off", Reevaluate::off}});
             return p;
         }();
         return t;
@@ -130,7 +132,7 @@ protected:
                 if (r < 0.5) {
                     // Eq. (3): expanded exploration (high soar with a vertical stoop).
                     const double u1 = rng.uniform();
-                    if (m_p.eq3_mean == 0) {
+                    if (m_p.eq3_mean == Params::Eq3Mean::individual) {
                         const double own_mean = m_X.col(i).mean();
                         m_cand = (m_best * (1.0 - t / T)).array() + (own_mean - m_best.array()) * u1;
                     } else {
@@ -168,7 +170,7 @@ protected:
     }
 
 private:
-    bool reevaluating() const { return m_p.reevaluate == 0; }
+    bool reevaluating() const { return m_p.reevaluate == Params::Reevaluate::reference; }
 
     Vec m_best, m_levy, m_cand, m_spiral;
     Fitness m_best_fit;

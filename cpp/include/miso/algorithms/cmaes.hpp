@@ -65,12 +65,16 @@ struct LinQuadBound {
 }  // namespace detail
 
 struct CMAESParams {
+    enum class PopsizeRule { reference, pop_size };
+    enum class Boundary { transform, clip };
+    enum class Weights { active, positive };
+    enum class Restarts { ipop, none };
     // clang-format off
-    double popsize_rule = 0;    ///< 0 "reference": lambda0 = 4 + floor(3 ln D) (Eq. 48); 1 "pop_size": lambda0 = pop_size
+    PopsizeRule popsize_rule = PopsizeRule::reference;  ///< "reference": lambda0 = 4 + floor(3 ln D) (Eq. 48); "pop_size": lambda0 = pop_size
     double sigma0 = 0.3;        ///< initial step size as a fraction of each coordinate's range
-    double boundary = 0;        ///< 0 "transform" (pycma's BoundTransform), 1 "clip" (evaluate the projection)
-    double weights = 0;         ///< 0 "active" (Table 1, negative weights), 1 "positive" (mu weights only, purecma)
-    double restarts = 0;        ///< 0 "ipop" (restart with lambda *= incpopsize), 1 "none" (a criterion ends the run)
+    Boundary boundary = Boundary::transform;  ///< "transform" (pycma's BoundTransform), "clip" (evaluate the projection)
+    Weights weights = Weights::active;         ///< "active" (Table 1, negative weights), "positive" (mu weights only, purecma)
+    Restarts restarts = Restarts::ipop;        ///< "ipop" (restart with lambda *= incpopsize), "none" (a criterion ends the run)
     double incpopsize = 2.0;    ///< IPOP's population increase factor
     double tolfun = 1e-11;      ///< pycma's tolfun: generation and recent-best f ranges below it
     double tolfunhist = 1e-12;  ///< pycma's tolfunhist: recent-best f range below it
@@ -92,22 +96,22 @@ struct CMAESParams {
             p.add_choice(&CMAESParams::popsize_rule, "popsize_rule",
                          "first lambda: the reference 4 + floor(3 ln D) (Eq. 48; pop_size then only sets the "
                          "block of evaluations per iteration) or pop_size itself",
-                         {"reference", "pop_size"})
+                         {{"reference", PopsizeRule::reference}, {"pop_size", PopsizeRule::pop_size}})
                 .add(&CMAESParams::sigma0, "sigma0", "initial step size as a fraction of each coordinate's range",
                      1e-12, 10.0)
                 .add_choice(&CMAESParams::boundary, "boundary",
                             "box handling: pycma's BoundTransform (periodic linear-quadratic map of the unbounded "
                             "genotype into the box) or clip (the projection is evaluated, the update uses the "
                             "unprojected sample)",
-                            {"transform", "clip"})
+                            {{"transform", Boundary::transform}, {"clip", Boundary::clip}})
                 .add_choice(&CMAESParams::weights, "weights",
                             "recombination weights: active (Table 1, negative weights for the worse half) or "
                             "positive (the mu best only, as purecma)",
-                            {"active", "positive"})
+                            {{"active", Weights::active}, {"positive", Weights::positive}})
                 .add_choice(&CMAESParams::restarts, "restarts",
                             "on a termination criterion: IPOP restart with lambda multiplied by incpopsize, or "
                             "end the run (FTOL_REACHED / XTOL_REACHED)",
-                            {"ipop", "none"})
+                            {{"ipop", Restarts::ipop}, {"none", Restarts::none}})
                 .add(&CMAESParams::incpopsize, "incpopsize", "IPOP population increase factor per restart", 1.0,
                      100.0)
                 .add(&CMAESParams::tolfun, "tolfun", "stop when the f range of a generation and of recent bests is below",
@@ -232,7 +236,8 @@ protected:
         m_gens.clear();
         m_X.resize(D, ctx.N);
         m_fit.assign(static_cast<std::size_t>(ctx.N), Fitness{});
-        const Index lambda0 = m_p.popsize_rule == 0 ? reference_lambda(D) : ctx.N;
+        const Index lambda0 =
+            m_p.popsize_rule == Params::PopsizeRule::reference ? reference_lambda(D) : ctx.N;
 
         // The user's initial individuals are evaluated first; the best becomes the first mean
         // (pycma's x0). Restarts draw their mean uniformly in the box.
@@ -271,7 +276,7 @@ private:
 
     void start_run(Context& ctx, Index lambda, const Vec* x0) {
         const Index D = ctx.D;
-        m_k = make_constants(D, lambda, m_p.weights == 0);
+        m_k = make_constants(D, lambda, m_p.weights == Params::Weights::active);
         if (x0) {
             m_mean = *x0;
         } else {
@@ -316,12 +321,13 @@ private:
         for (Index k = 0; k < m_k.lambda; ++k)
             for (Index i = 0; i < D; ++i) m_Z(i, k) = ctx.rng.normal();          // Eq. (38)
         m_Y.noalias() = m_B * (m_d.asDiagonal() * m_Z);                          // Eq. (39)
+        const bool transform = m_p.boundary == Params::Boundary::transform;
         for (Index k = 0; k < m_k.lambda; ++k) {
             m_geno.col(k) = m_mean + m_sigma * m_scale.cwiseProduct(m_Y.col(k));  // Eq. (40)
             for (Index i = 0; i < D; ++i) {
                 const double g = m_geno(i, k);
-                m_pheno(i, k) = m_p.boundary == 0 ? m_bounds[static_cast<std::size_t>(i)](g)
-                                                  : std::min(std::max(g, ctx.lb[i]), ctx.ub[i]);
+                m_pheno(i, k) = transform ? m_bounds[static_cast<std::size_t>(i)](g)
+                                          : std::min(std::max(g, ctx.lb[i]), ctx.ub[i]);
             }
         }
         m_sampled = true;
@@ -425,7 +431,7 @@ private:
         const std::string why = stop_reason(D, fs);
         if (why.empty()) return;
         m_runs.back().stop = why;
-        if (m_p.restarts == 1) {
+        if (m_p.restarts == Params::Restarts::none) {
             const bool f_crit = why == "tolfun" || why == "tolfunhist" || why == "tolflatfitness" || why == "tolstagnation";
             throw detail::StopRun{f_crit ? Status::ftol_reached : Status::xtol_reached,
                                   "CMA-ES termination criterion " + why};

@@ -65,13 +65,14 @@ inline void cpsogsa_masses(const std::vector<Fitness>& fit, bool sequential, std
 }  // namespace detail
 
 struct CPSOGSAParams {
+    enum class MassNormalisation { sequential, simultaneous };
     // clang-format off
     double phi1 = 2.05;       ///< personal-learning constant φ1 (χ·φ1 weighs the gravitational acceleration)
     double phi2 = 2.05;       ///< global-learning constant φ2 (χ·φ2 weighs the pull to gBest)
     double G0 = 1.0;          ///< initial gravitational constant, Eq. (4)
     double G_decay = 23.0;    ///< G = G0 exp(−G_decay · it/T), Eq. (4)
     double velocity_init = 0.3;  ///< initial velocity = velocity_init · N(0, 1)
-    double mass_normalisation = 0;  ///< 0 "sequential" (the code), 1 "simultaneous"
+    MassNormalisation mass_normalisation = MassNormalisation::sequential;  ///< "sequential" (the code), "simultaneous"
     // clang-format on
 
     void check() const {
@@ -92,7 +93,7 @@ struct CPSOGSAParams {
                 .add_choice(&CPSOGSAParams::mass_normalisation, "mass_normalisation",
                             "the code normalises mass i by a sum that already holds the normalised masses 1..i-1 "
                             "(sequential); simultaneous divides all by the same sum",
-                            {"sequential", "simultaneous"});
+                            {{"sequential", MassNormalisation::sequential}, {"simultaneous", MassNormalisation::simultaneous}});
             return p;
         }();
         return t;
@@ -176,7 +177,9 @@ protected:
     }
 
 private:
-    void compute_masses() { detail::cpsogsa_masses(m_fit, m_p.mass_normalisation == 0, m_mass); }
+    void compute_masses() {
+        detail::cpsogsa_masses(m_fit, m_p.mass_normalisation == Params::MassNormalisation::sequential, m_mass);
+    }
 
     Mat m_V, m_next, m_acc;
     bool m_pending = false;

@@ -31,6 +31,8 @@
 namespace miso {
 
 struct CSAParams {
+    enum class FirstIteration { reference_corner, skip_velocity_move };
+    enum class FinalEvaluation { reference, off };
     // clang-format off
     double rho = 1.0;          ///< exponent factor of the inertia weight ω
     double gamma = 2.0;        ///< scale of μ (Eq. 3)
@@ -39,8 +41,8 @@ struct CSAParams {
     double a_max = 2590.0;     ///< a = a_max (1 − 1/t), the acceleration of the velocity move
     double relocation_probability = 0.1;  ///< probability of the random relocation around g (Eq. 2, second case)
     double velocity_init = 0.1;           ///< v(0) = velocity_init · initial positions
-    double first_iteration = 0;  ///< 0 "reference_corner", 1 "skip_velocity_move" (a = 0 at t = 1)
-    double final_evaluation = 0; ///< 0 "reference": re-evaluate g once at the end; 1 "off"
+    FirstIteration first_iteration = FirstIteration::reference_corner;  ///< "reference_corner", "skip_velocity_move" (a = 0 at t = 1)
+    FinalEvaluation final_evaluation = FinalEvaluation::reference;  ///< "reference": re-evaluate g once at the end; "off"
     // clang-format on
 
     void check() const {}
@@ -61,10 +63,11 @@ struct CSAParams {
                 .add_choice(&CSAParams::first_iteration, "first_iteration",
                             "what the velocity move does at t = 1 where a = 0: the reference outcome (every "
                             "coordinate to the bound in the direction of v^2 - v0^2) or no move",
-                            {"reference_corner", "skip_velocity_move"})
+                            {{"reference_corner", FirstIteration::reference_corner},
+                             {"skip_velocity_move", FirstIteration::skip_velocity_move}})
                 .add_choice(&CSAParams::final_evaluation, "final_evaluation",
                             "the reference re-evaluates the global best once after the last iteration",
-                            {"reference", "off"});
+                            {{"reference", FinalEvaluation::reference}, {"off", FinalEvaluation::off}});
             return p;
         }();
         return t;
@@ -131,7 +134,7 @@ protected:
             m_v.col(i) = omega * m_v.col(i) + p1 * (m_P.col(i) - x) * r1 + p2 * (m_g - x) * r2;
             if (a > 0.0) {
                 x += ((m_v.col(i).array().square() - m_v0.col(i).array().square()) / (2.0 * a)).matrix();
-            } else if (m_p.first_iteration == 0) {
+            } else if (m_p.first_iteration == Params::FirstIteration::reference_corner) {
                 for (Index j = 0; j < D; ++j) {
                     const double d = m_v(j, i) * m_v(j, i) - m_v0(j, i) * m_v0(j, i);
                     if (d > 0.0) x[j] = ctx.ub[j];
@@ -156,7 +159,8 @@ protected:
             m_gfit = m_pfit[static_cast<std::size_t>(b)];
         }
 
-        if (ctx.final_iteration() && m_p.final_evaluation == 0 && ctx.ev.remaining() > 0) {
+        if (ctx.final_iteration() && m_p.final_evaluation == Params::FinalEvaluation::reference &&
+            ctx.ev.remaining() > 0) {
             // The code re-evaluates the best personal best once after the loop.
             m_final = m_P.col(argmin(m_pfit));
             ctx.ev.evaluate(m_final);

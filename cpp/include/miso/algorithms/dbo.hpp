@@ -46,13 +46,14 @@ inline double dbo_tan(long deg, bool guard) {
 }  // namespace detail
 
 struct DBOParams {
+    enum class TanGuard { reference, no_move };
     // clang-format off
     double P_percent = 0.2;     ///< share of rolling beetles (producers)
     double b = 0.3;             ///< deflection coefficient of Eq. (1)
     double k = 0.1;             ///< deflection coefficient of Eq. (1)
     double lambda_probability = 0.1;  ///< probability of α = −1 in Eq. (1)
     double obstacle_probability = 0.1; ///< probability (one draw per iteration) of the dancing move, Eq. (2)
-    double tan_guard = 0;       ///< 0 "reference" (guard overwritten), 1 "no_move" at θ = 90°, 180°
+    TanGuard tan_guard = TanGuard::reference;  ///< "reference" (guard overwritten), "no_move" at θ = 90°, 180°
     // clang-format on
 
     void check() const {}
@@ -71,7 +72,7 @@ struct DBOParams {
                 .add_choice(&DBOParams::tan_guard, "tan_guard",
                             "theta = 90 or 180 degrees in Eq. (2): the reference code moves anyway (tan 90 deg is "
                             "about 1.6e16), no_move keeps the beetle in place as the code's guard intended",
-                            {"reference", "no_move"});
+                            {{"reference", TanGuard::reference}, {"no_move", TanGuard::no_move}});
             return p;
         }();
         return t;
@@ -136,7 +137,8 @@ protected:
                 x = m_pX.col(i) + m_p.b * (m_pX.col(i) - worse).cwiseAbs() + a * m_p.k * m_XX.col(i);
             } else {
                 const Index deg = 1 + rng.randint(180);  // randperm(180, 1)
-                const double tan_theta = detail::dbo_tan(static_cast<long>(deg), m_p.tan_guard == 1);
+                const double tan_theta =
+                    detail::dbo_tan(static_cast<long>(deg), m_p.tan_guard == Params::TanGuard::no_move);
                 x = m_pX.col(i) + tan_theta * (m_pX.col(i) - m_XX.col(i)).cwiseAbs();  // Eq. (2)
             }
         }

@@ -24,9 +24,10 @@
 namespace miso {
 
 struct GWOParams {
+    enum class LeaderUpdate { reference, demote };
     // clang-format off
     double a_initial = 2.0;      ///< a decreases linearly from a_initial to 0 (Table 3: a in [0, 2])
-    double leader_update = 0;    ///< 0 "reference" (never demoted archives), 1 "demote"
+    LeaderUpdate leader_update = LeaderUpdate::reference;  ///< "reference" (never demoted archives), "demote"
     // clang-format on
 
     void check() const {
@@ -42,7 +43,7 @@ struct GWOParams {
                 .add_choice(&GWOParams::leader_update, "leader_update",
                             "alpha/beta/delta archives: never demoted, starting at the zero vector (reference "
                             "code) or demoted down the ranking when a better wolf appears",
-                            {"reference", "demote"});
+                            {{"reference", LeaderUpdate::reference}, {"demote", LeaderUpdate::demote}});
             return p;
         }();
         return t;
@@ -83,7 +84,7 @@ protected:
 private:
     // The leader comparisons of the reference, in the order of its sweep (one wolf at a time).
     void update_leaders() {
-        const bool demote = m_p.leader_update == 1;
+        const bool demote = m_p.leader_update == Params::LeaderUpdate::demote;
         for (Index i = 0; i < m_X.cols(); ++i) {
             const Fitness fi = m_fit[static_cast<std::size_t>(i)];
             const auto xi = m_X.col(i);

@@ -29,11 +29,12 @@
 namespace miso {
 
 struct HHOParams {
+    enum class Reevaluate { reference, cached };
     // clang-format off
     double E1_initial = 2.0;  ///< E1 = E1_initial (1 - t/T), Eq. (3); Table 3: E1 in [0, 2]
     double beta = 1.5;        ///< Levy exponent of Eq. (9)
     double levy_scale = 1.0;  ///< factor of the Levy step: 1 in the reference code, 0.01 in the paper's Eq. (9)
-    double reevaluate = 0;    ///< 0 "reference" (pay for f(X_i) in every dive comparison), 1 "cached"
+    Reevaluate reevaluate = Reevaluate::reference;  ///< "reference" (pay for f(X_i) in every dive comparison), "cached"
     // clang-format on
 
     void check() const {
@@ -56,7 +57,7 @@ struct HHOParams {
                 .add_choice(&HHOParams::reevaluate, "reevaluate",
                             "f(X_i) in the rapid-dive comparisons: evaluated again each time (reference code, "
                             "costs evaluations) or taken from the last sweep",
-                            {"reference", "cached"});
+                            {{"reference", Reevaluate::reference}, {"cached", Reevaluate::cached}});
             return p;
         }();
         return t;
@@ -75,7 +76,7 @@ public:
     // on sphere and Rastrigin, docs/algorithms/hho.md), about 0.7 N when f(X_i) is cached.
     Index initial_evals(Index) const override { return 0; }
     Index evals_per_iteration(Index n) const override {
-        return m_p.reevaluate == 0 ? (12 * n + 4) / 5 : (17 * n + 5) / 10;
+        return m_p.reevaluate == Params::Reevaluate::reference ? (12 * n + 4) / 5 : (17 * n + 5) / 10;
     }
 
 protected:
@@ -124,7 +125,7 @@ private:
 
     /// f(X_i) for a dive comparison: evaluated again (reference) or from the last sweep.
     Fitness current_fitness(Context& ctx, Index i) {
-        if (m_p.reevaluate != 0) return m_fit[static_cast<std::size_t>(i)];
+        if (m_p.reevaluate == Params::Reevaluate::cached) return m_fit[static_cast<std::size_t>(i)];
         m_Xi = m_X.col(i);
         return ctx.ev.evaluate(m_Xi);
     }

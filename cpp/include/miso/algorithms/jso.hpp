@@ -27,17 +27,20 @@
 namespace miso {
 
 struct JSOParams {
+    enum class InitPop { reference, pop_size };
+    enum class PSchedule { linear, code };
+    enum class BoundRepair { midpoint, random };
     // clang-format off
-    double init_pop = 0;       ///< 0 "reference": N_init = round(r_Ninit ln(D) sqrt(D)); 1 "pop_size"
+    InitPop init_pop = InitPop::reference;  ///< "reference": N_init = round(r_Ninit ln(D) sqrt(D)); "pop_size"
     double r_Ninit = 25.0;     ///< N_init = round(r_Ninit * ln(D) * sqrt(D)) (reference: 25)
     double N_min = 4;          ///< population size at the end of the budget (reference: 4)
     double r_arc = 1.0;        ///< archive capacity |A| = round(r_arc * N) (reference: 1)
     double p_max = 0.25;       ///< p at the start (reference: 0.25)
     double p_min = 0.125;      ///< p at the end of the budget (reference: p_max / 2)
-    double p_schedule = 0;     ///< 0 "linear" (paper), 1 "code" (the reference code's compounded decrease)
+    PSchedule p_schedule = PSchedule::linear;  ///< "linear" (paper), "code" (the reference code's compounded decrease)
     double memory_size = 5;    ///< H, the last entry fixed at 0.9 (reference: 5)
     double M_F_init = 0.3;     ///< initial content of M_F (reference: 0.3)
-    double bound_repair = 0;   ///< 0 "midpoint" (reference: (bound + parent)/2), 1 "random" (uniform in the box)
+    BoundRepair bound_repair = BoundRepair::midpoint;  ///< "midpoint" (reference: (bound + parent)/2), "random" (uniform in the box)
     double M_CR_init = 0.8;    ///< initial content of M_CR (reference: 0.8)
     // clang-format on
 
@@ -60,7 +63,7 @@ struct JSOParams {
             p.add_choice(&JSOParams::init_pop, "init_pop",
                          "initial population size: round(r_Ninit * ln(D) * sqrt(D)) as the reference code, or "
                          "pop_size",
-                         {"reference", "pop_size"})
+                         {{"reference", InitPop::reference}, {"pop_size", InitPop::pop_size}})
                 .add(&JSOParams::r_Ninit, "r_Ninit",
                      "N_init = round(r_Ninit * ln(D) * sqrt(D)) under init_pop = reference", 1e-3, 1e4)
                 .add(&JSOParams::N_min, "N_min", "population size reached at the end of the budget (LPSR, Eq. 10)", 3.0,
@@ -72,7 +75,7 @@ struct JSOParams {
                 .add_choice(&JSOParams::p_schedule, "p_schedule",
                             "p from p_max to p_min linearly in nfes (paper), or the reference code's "
                             "p <- p (1 - 0.5 nfes/max_nfes) at every reduction",
-                            {"linear", "code"})
+                            {{"linear", PSchedule::linear}, {"code", PSchedule::code}})
                 .add(&JSOParams::memory_size, "memory_size", "H; the last entry is read as M_F = M_CR = 0.9", 2.0, 1e6,
                      true)
                 .add(&JSOParams::M_F_init, "M_F_init", "initial value of the M_F entries", 1e-6, 1.0)
@@ -80,7 +83,7 @@ struct JSOParams {
                 .add_choice(&JSOParams::bound_repair, "bound_repair",
                             "a trial coordinate outside the box: midpoint between the parent and the violated "
                             "bound (reference code) or redrawn uniformly in the box",
-                            {"midpoint", "random"});
+                            {{"midpoint", BoundRepair::midpoint}, {"random", BoundRepair::random}});
             return p;
         }();
         return t;
@@ -94,9 +97,11 @@ public:
     std::string summary() const override {
         return "jSO (Brest, Maucec & Boskovic 2017, CEC 2017), faithful to the authors' C++ code";
     }
-    Index min_pop_size() const override { return m_p.init_pop == 1 ? static_cast<Index>(m_p.N_min) : 2; }
+    Index min_pop_size() const override {
+        return m_p.init_pop == Params::InitPop::pop_size ? static_cast<Index>(m_p.N_min) : 2;
+    }
     /// As LSHADE: N_init depends on D, so 0 under the reference size; N_min per generation.
-    Index initial_evals(Index n) const override { return m_p.init_pop == 1 ? n : 0; }
+    Index initial_evals(Index n) const override { return m_p.init_pop == Params::InitPop::pop_size ? n : 0; }
     Index evals_per_iteration(Index) const override { return static_cast<Index>(m_p.N_min); }
 
     /// N_init = round(r ln(D) sqrt(D)) (at least N_min: it is 0 at D = 1).
@@ -116,7 +121,7 @@ public:
 protected:
     void initialize(Context& ctx) override {
         const auto n_min = static_cast<Index>(m_p.N_min);
-        m_n_init = m_p.init_pop == 1 ? ctx.N : reference_size(m_p.r_Ninit, ctx.D, n_min);
+        m_n_init = m_p.init_pop == Params::InitPop::pop_size ? ctx.N : reference_size(m_p.r_Ninit, ctx.D, n_min);
         const Index budget = ctx.ev.options().max_evals;
         m_max_nfes = budget > 0 ? budget : detail::shade::budget_for_generations(m_n_init, n_min, ctx.T);
         m_mem.reset(static_cast<Index>(m_p.memory_size), m_p.M_F_init, m_p.M_CR_init);
@@ -162,7 +167,7 @@ protected:
             // (J1): F_w weights the pbest difference only.
             const double fw = nfes < 0.2 * max_nfes ? 0.7 * f : (nfes < 0.4 * max_nfes ? 0.8 * f : 1.2 * f);
             sh::current_to_pbest_bin(rng, m_X, m_archive, i, pbest, fw, f, cr, m_U.col(i), ctx.lb, ctx.ub,
-                                    m_p.bound_repair == 1);
+                                    m_p.bound_repair == Params::BoundRepair::random);
             m_F[static_cast<std::size_t>(i)] = f;
             m_CR[static_cast<std::size_t>(i)] = cr;
         }
@@ -191,7 +196,7 @@ protected:
             sh::remove_worst(m_X, m_fit, N - next);
             m_archive.shrink(static_cast<Index>(static_cast<double>(next) * m_p.r_arc));
             const double frac = static_cast<double>(done) / max_nfes;
-            if (m_p.p_schedule == 1)
+            if (m_p.p_schedule == Params::PSchedule::code)
                 m_p_rate *= 1.0 - 0.5 * frac;  // the reference code: compounded at every reduction
             else
                 m_p_rate = m_p.p_max - (m_p.p_max - m_p.p_min) * std::min(1.0, frac);  // (J7)

@@ -25,15 +25,17 @@
 namespace miso {
 
 struct LSHADEParams {
+    enum class InitPop { reference, pop_size };
+    enum class BoundRepair { midpoint, random };
     // clang-format off
-    double init_pop = 0;        ///< 0 "reference": N_init = round(r_Ninit D); 1 "pop_size": N_init = pop_size
+    InitPop init_pop = InitPop::reference;  ///< "reference": N_init = round(r_Ninit D); "pop_size": N_init = pop_size
     double r_Ninit = 18.0;      ///< N_init = round(r_Ninit * D) (reference: 18)
     double N_min = 4;           ///< population size at the end of the budget (reference: 4)
     double r_arc = 2.6;         ///< archive capacity |A| = round(r_arc * N) (reference: 2.6)
     double p_best_rate = 0.11;  ///< x_pbest from the best max(2, round(p N)) (reference: 0.11)
     double memory_size = 6;     ///< H (reference: 6)
     double M_F_init = 0.5;      ///< initial content of M_F
-    double bound_repair = 0;   ///< 0 "midpoint" (reference: (bound + parent)/2), 1 "random" (uniform in the box)
+    BoundRepair bound_repair = BoundRepair::midpoint;  ///< "midpoint" (reference: (bound + parent)/2), "random" (uniform in the box)
     double M_CR_init = 0.5;     ///< initial content of M_CR
     // clang-format on
 
@@ -53,7 +55,7 @@ struct LSHADEParams {
             detail::ParamTable<LSHADEParams> p;
             p.add_choice(&LSHADEParams::init_pop, "init_pop",
                          "initial population size: round(r_Ninit * D) as the reference code, or pop_size",
-                         {"reference", "pop_size"})
+                         {{"reference", InitPop::reference}, {"pop_size", InitPop::pop_size}})
                 .add(&LSHADEParams::r_Ninit, "r_Ninit", "N_init = round(r_Ninit * D) under init_pop = reference",
                      1e-3, 1e4)
                 .add(&LSHADEParams::N_min, "N_min", "population size reached at the end of the budget (LPSR, Eq. 10)",
@@ -68,7 +70,7 @@ struct LSHADEParams {
                 .add_choice(&LSHADEParams::bound_repair, "bound_repair",
                             "a trial coordinate outside the box: midpoint between the parent and the violated "
                             "bound (reference code) or redrawn uniformly in the box",
-                            {"midpoint", "random"});
+                            {{"midpoint", BoundRepair::midpoint}, {"random", BoundRepair::random}});
             return p;
         }();
         return t;
@@ -84,11 +86,13 @@ public:
     }
     /// pop_size is N_init only under init_pop = pop_size; otherwise any pop_size >= 2 is accepted
     /// (and bounds only the number of user-supplied initial individuals).
-    Index min_pop_size() const override { return m_p.init_pop == 1 ? static_cast<Index>(m_p.N_min) : 2; }
+    Index min_pop_size() const override {
+        return m_p.init_pop == Params::InitPop::pop_size ? static_cast<Index>(m_p.N_min) : 2;
+    }
     /// N_init depends on the dimension, which the schedule helpers do not see: 0 under the
     /// reference size (a budget of at least pop_size but smaller than N_init ends the run during
     /// initialisation).
-    Index initial_evals(Index n) const override { return m_p.init_pop == 1 ? n : 0; }
+    Index initial_evals(Index n) const override { return m_p.init_pop == Params::InitPop::pop_size ? n : 0; }
     /// The smallest generation (N_min), so a budget-derived iteration count never stops the run
     /// before the budget does.
     Index evals_per_iteration(Index) const override { return static_cast<Index>(m_p.N_min); }
@@ -105,7 +109,7 @@ protected:
     void initialize(Context& ctx) override {
         const auto n_min = static_cast<Index>(m_p.N_min);
         const auto reference = static_cast<Index>(std::round(m_p.r_Ninit * static_cast<double>(ctx.D)));
-        m_n_init = m_p.init_pop == 1 ? ctx.N : std::max<Index>(n_min, reference);
+        m_n_init = m_p.init_pop == Params::InitPop::pop_size ? ctx.N : std::max<Index>(n_min, reference);
         const Index budget = ctx.ev.options().max_evals;
         m_max_nfes = budget > 0 ? budget : detail::shade::budget_for_generations(m_n_init, n_min, ctx.T);
         m_mem.reset(static_cast<Index>(m_p.memory_size), m_p.M_F_init, m_p.M_CR_init);
@@ -140,7 +144,7 @@ protected:
             f = std::min(f, 1.0);
             const Index pbest = m_sorted[static_cast<std::size_t>(rng.randint(m_p_num))];
             sh::current_to_pbest_bin(rng, m_X, m_archive, i, pbest, f, f, cr, m_U.col(i), ctx.lb, ctx.ub,
-                                    m_p.bound_repair == 1);
+                                    m_p.bound_repair == Params::BoundRepair::random);
             m_F[static_cast<std::size_t>(i)] = f;
             m_CR[static_cast<std::size_t>(i)] = cr;
         }

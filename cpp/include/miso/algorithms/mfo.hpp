@@ -28,9 +28,10 @@
 namespace miso {
 
 struct MFOParams {
+    enum class FlameUpdate { reference_lag, current };
     // clang-format off
     double b = 1.0;             ///< logarithmic spiral shape constant of Eq. (3.12)
-    double flame_update = 0;    ///< 0 "reference_lag", 1 "current"
+    FlameUpdate flame_update = FlameUpdate::reference_lag;  ///< "reference_lag", "current"
     // clang-format on
 
     void check() const {
@@ -44,7 +45,7 @@ struct MFOParams {
                 .add_choice(&MFOParams::flame_update, "flame_update",
                             "flames = best N of the previous flames and the moths of the previous iteration "
                             "(reference code, one-iteration lag) or of the current iteration",
-                            {"reference_lag", "current"});
+                            {{"reference_lag", FlameUpdate::reference_lag}, {"current", FlameUpdate::current}});
             return p;
         }();
         return t;
@@ -92,7 +93,7 @@ protected:
     void sweep(Context& ctx) override {
         move(ctx, ctx.t - 1);  // the move of the reference's iteration it = t-1
         ctx.ev.evaluate_batch(m_X, m_fit);
-        if (m_p.flame_update == 0)
+        if (m_p.flame_update == Params::FlameUpdate::reference_lag)
             merge_flames(m_prev, m_fprev);  // the lag: the moths of iteration t-1
         else
             merge_flames(m_X, m_fit);

@@ -22,20 +22,25 @@
 namespace miso {
 
 struct MISOParams : SOParams {
+    enum class BranchTest { temp, q };
+    enum class DfFormula { sin_2r, sin_2pi_r, half_sin_2pi_r };
+    enum class DfGranularity { iteration, individual };
+    enum class LevyGenerator { mantegna, uniform };
+    enum class UpdateScope { all, leaders_only, leaders_and_so };
     // clang-format off
     double use_disturbance = 1;  ///< DSO: scale the first half's SO steps by DF (Eqs. 14-18)
     double use_levy = 1;         ///< LSO: males follow Eq. (19) in the second half
     double use_brownian = 1;     ///< BSO: females follow Eq. (24) in the second half
     double split = 0.5;          ///< first half: t < split·T (Algorithm 1: T/2)
-    double branch_test = 0;      ///< 0 "temp": Temp > 0.6 (SO code, Table 3); 1 "q": Algorithm 1's literal Q > 0.6
-    double df_formula = 0;       ///< 0 "sin_2r": (sin(2r)+1)(1-t/T); 1 "sin_2pi_r": (sin(2πr)+1)(1-t/T); 2 "half_sin_2pi_r": ((sin(2πr)+1)/2)(1-t/T)
-    double df_granularity = 0;   ///< 0 "iteration": one DF per iteration; 1 "individual": one per snake
-    double levy_generator = 0;   ///< 0 "mantegna": u ~ N(0,σ²), v ~ N(0,1); 1 "uniform": u, v ~ U(0,1) (literal Eq. 22)
+    BranchTest branch_test = BranchTest::temp;  ///< "temp": Temp > 0.6 (SO code, Table 3); "q": Algorithm 1's literal Q > 0.6
+    DfFormula df_formula = DfFormula::sin_2r;   ///< "sin_2r": (sin(2r)+1)(1-t/T); "sin_2pi_r": (sin(2πr)+1)(1-t/T); "half_sin_2pi_r": ((sin(2πr)+1)/2)(1-t/T)
+    DfGranularity df_granularity = DfGranularity::iteration;  ///< "iteration": one DF per iteration; "individual": one per snake
+    LevyGenerator levy_generator = LevyGenerator::mantegna;   ///< "mantegna": u ~ N(0,σ²), v ~ N(0,1); "uniform": u, v ~ U(0,1) (literal Eq. 22)
     double levy_beta = 1.5;      ///< η of Eqs. (22)-(23)
     double levy_s = 1.0;         ///< s of Eq. (22): 1 as MPA's levy(), whose RL = 0.05·levy Eq. (21) copies; the text's 0.01 is an option
     double levy_weight = 0.05;   ///< RL = 0.05·Levy(D), Eq. (21)
     double brownian_weight = 0.05;  ///< RB = 0.05·Randn(D), Eq. (25)
-    double update_scope = 0;     ///< 0 "all": every male/female uses Eq. (19)/(24); 1 "leaders_only": only the best male/female move; 2 "leaders_and_so": leaders use Eqs. (19)/(24), the others SO's rules
+    UpdateScope update_scope = UpdateScope::all;  ///< "all": every male/female uses Eq. (19)/(24); "leaders_only": only the best male/female move; "leaders_and_so": leaders use Eqs. (19)/(24), the others SO's rules
     // clang-format on
 
     void check() const {
@@ -57,15 +62,18 @@ struct MISOParams : SOParams {
                 .add_choice(&MISOParams::branch_test, "branch_test",
                             "food-only branch test: 'temp' (Temp > 0.6, as SO and Table 3) or 'q' (Algorithm 1's "
                             "literal Q > 0.6, which makes Eq. (16) unreachable)",
-                            {"temp", "q"})
+                            {{"temp", BranchTest::temp}, {"q", BranchTest::q}})
                 .add_choice(&MISOParams::df_formula, "df_formula",
                             "reading of Eq. (14): (sin(2r)+1)(1-t/T), (sin(2πr)+1)(1-t/T) or ((sin(2πr)+1)/2)(1-t/T)",
-                            {"sin_2r", "sin_2pi_r", "half_sin_2pi_r"})
+                            {{"sin_2r", DfFormula::sin_2r},
+                             {"sin_2pi_r", DfFormula::sin_2pi_r},
+                             {"half_sin_2pi_r", DfFormula::half_sin_2pi_r}})
                 .add_choice(&MISOParams::df_granularity, "df_granularity",
-                            "DF drawn once per iteration or once per individual", {"iteration", "individual"})
+                            "DF drawn once per iteration or once per individual",
+                            {{"iteration", DfGranularity::iteration}, {"individual", DfGranularity::individual}})
                 .add_choice(&MISOParams::levy_generator, "levy_generator",
                             "Eq. (22)'s u, v: Mantegna normals (AO/MPA codes) or the literal U(0,1)",
-                            {"mantegna", "uniform"})
+                            {{"mantegna", LevyGenerator::mantegna}, {"uniform", LevyGenerator::uniform}})
                 .add(&MISOParams::levy_beta, "levy_beta", "Lévy index η of Eqs. (22)-(23)", 0.01, 1.99)
                 .add(&MISOParams::levy_s, "levy_s",
                      "scale s of Eq. (22): 1 (MPA's levy(), fits the paper's tables) or the text's 0.01", 0.0, 1e6)
@@ -74,7 +82,9 @@ struct MISOParams : SOParams {
                 .add_choice(&MISOParams::update_scope, "update_scope",
                             "who uses Eqs. (19)/(24) in the second half: every male/female, only the two leaders, "
                             "or the leaders with the others on SO's rules",
-                            {"all", "leaders_only", "leaders_and_so"});
+                            {{"all", UpdateScope::all},
+                             {"leaders_only", UpdateScope::leaders_only},
+                             {"leaders_and_so", UpdateScope::leaders_and_so}});
             return p;
         }();
         return t;
@@ -117,11 +127,12 @@ public:
     static double disturbance_factor(const MISOParams& p, double r, Index t, Index T) {
         constexpr double pi = 3.14159265358979323846;
         const double decay = 1.0 - static_cast<double>(t) / static_cast<double>(T);
-        switch (static_cast<int>(p.df_formula)) {
-            case 1: return (std::sin(2.0 * pi * r) + 1.0) * decay;
-            case 2: return 0.5 * (std::sin(2.0 * pi * r) + 1.0) * decay;
-            default: return (std::sin(2.0 * r) + 1.0) * decay;  // Eq. (14)
+        switch (p.df_formula) {
+            case MISOParams::DfFormula::sin_2pi_r: return (std::sin(2.0 * pi * r) + 1.0) * decay;
+            case MISOParams::DfFormula::half_sin_2pi_r: return 0.5 * (std::sin(2.0 * pi * r) + 1.0) * decay;
+            case MISOParams::DfFormula::sin_2r: break;
         }
+        return (std::sin(2.0 * r) + 1.0) * decay;  // Eq. (14)
     }
 
     /// Nonlinear convergence factor of Eq. (20).
@@ -133,7 +144,8 @@ public:
 
     /// One component of Levy(D), Eq. (22), without the weight of Eq. (21).
     double levy_step(Rng& rng) const {
-        if (m_p.levy_generator == 0) return m_p.levy_s * rng.mantegna(m_p.levy_beta, m_sigma);  // Eqs. (22)-(23)
+        if (m_p.levy_generator == Params::LevyGenerator::mantegna)
+            return m_p.levy_s * rng.mantegna(m_p.levy_beta, m_sigma);  // Eqs. (22)-(23)
         const double u = rng.uniform();
         const double v = rng.uniform();
         return m_p.levy_s * u * m_sigma / std::pow(std::abs(v), 1.0 / m_p.levy_beta);  // Eq. (22), literal
@@ -150,10 +162,10 @@ protected:
     void iterate(Context& ctx) override {
         const Index t = ctx.t, T = ctx.T;
         const bool first_half = static_cast<double>(t) < m_p.split * static_cast<double>(T);
-        const bool on_q = m_p.branch_test == 1;
+        const bool on_q = m_p.branch_test == Params::BranchTest::q;
         if (first_half) {
             if (m_p.use_disturbance != 0) {
-                if (m_p.df_granularity == 0) {
+                if (m_p.df_granularity == Params::DfGranularity::iteration) {
                     const double df = disturbance_factor(m_p, ctx.rng.uniform(), t, T);  // Eq. (14)
                     m_s.so_moves(ctx, m_p, m_X, m_fit, true, true, on_q, [df] { return df; });  // Eqs. (15)-(18)
                 } else {
@@ -166,18 +178,19 @@ protected:
             }
         } else {
             const bool levy = m_p.use_levy != 0, brown = m_p.use_brownian != 0;
-            const int scope = static_cast<int>(m_p.update_scope);
+            const bool everyone = m_p.update_scope == Params::UpdateScope::all;
+            const bool leaders_and_so = m_p.update_scope == Params::UpdateScope::leaders_and_so;
             // The sexes without a new strategy keep SO's rules (the LSO/BSO ablations), as do
             // the non-leaders under "leaders_and_so".
-            const bool so_males = !levy || scope == 2;
-            const bool so_females = !brown || scope == 2;
+            const bool so_males = !levy || leaders_and_so;
+            const bool so_females = !brown || leaders_and_so;
             if (so_males || so_females) m_s.so_moves(ctx, m_p, m_X, m_fit, so_males, so_females, on_q, [] { return 1.0; });
             const double cf = convergence_factor(t, T);  // Eq. (20)
             const Index lead_m = detail::SnakeState::best_index(m_fit, 0, m_s.Nm);
             const Index lead_f = detail::SnakeState::best_index(m_fit, m_s.Nm, m_s.Nf);
             if (levy) {
                 for (Index i = 0; i < m_s.Nm; ++i) {
-                    if (scope != 0 && i != lead_m) continue;
+                    if (!everyone && i != lead_m) continue;
                     for (Index j = 0; j < ctx.D; ++j) m_step[j] = m_p.levy_weight * levy_step(ctx.rng);  // RL, Eq. (21)
                     // Eq. (19): X_food + CF·(RL ⊙ (RL ⊙ X_food − X_i)), the same RL in both factors.
                     m_s.Xnew.col(i) = m_s.food + cf * (m_step.array() * (m_step.array() * m_s.food.array() -
@@ -187,7 +200,7 @@ protected:
             }
             if (brown) {
                 for (Index i = m_s.Nm; i < m_s.N; ++i) {
-                    if (scope != 0 && i != lead_f) continue;
+                    if (!everyone && i != lead_f) continue;
                     for (Index j = 0; j < ctx.D; ++j)
                         m_step[j] = m_p.brownian_weight * ctx.rng.normal();  // RB, Eqs. (25)-(26): N(0,1) draws
                     // Eq. (24): X_food + CF·(RB ⊙ (RB ⊙ X_food − X_i)).

@@ -67,13 +67,10 @@ struct NloptNoParams {
 
 /// MLSL-LDS: points per iteration and the local method.
 struct NloptMlslParams {
-    double population = 0.0;  ///< random points per MLSL iteration; 0 = NLopt's default (4)
-    double local = 0.0;       ///< index into local_methods()
-
-    static const std::vector<std::string>& local_methods() {
-        static const std::vector<std::string> m = {"LN_BOBYQA", "LN_COBYLA", "LN_NELDERMEAD", "LN_SBPLX"};
-        return m;
-    }
+    /// The derivative-free local methods MLSL may start, named as NLopt names them.
+    enum class Local { LN_BOBYQA, LN_COBYLA, LN_NELDERMEAD, LN_SBPLX };
+    double population = 0.0;          ///< random points per MLSL iteration; 0 = NLopt's default (4)
+    Local local = Local::LN_BOBYQA;   ///< the local method
 
     void check() const {}
 
@@ -83,7 +80,10 @@ struct NloptMlslParams {
             p.add(&NloptMlslParams::population, "population",
                   "random points per MLSL iteration (nlopt_set_population); 0 = NLopt's default", 0.0, 1e7, true);
             p.add_choice(&NloptMlslParams::local, "local", "the derivative-free local method MLSL starts",
-                         local_methods());
+                         {{"LN_BOBYQA", Local::LN_BOBYQA},
+                          {"LN_COBYLA", Local::LN_COBYLA},
+                          {"LN_NELDERMEAD", Local::LN_NELDERMEAD},
+                          {"LN_SBPLX", Local::LN_SBPLX}});
             return p;
         }();
         return t;
@@ -95,8 +95,13 @@ namespace detail {
 inline nlopt_algorithm local_method_of(const NloptPopulationParams&) { return NLOPT_NUM_ALGORITHMS; }
 inline nlopt_algorithm local_method_of(const NloptNoParams&) { return NLOPT_NUM_ALGORITHMS; }
 inline nlopt_algorithm local_method_of(const NloptMlslParams& p) {
-    const auto& names = NloptMlslParams::local_methods();
-    return nlopt_algorithm_from_string(names[static_cast<std::size_t>(p.local)].c_str());
+    switch (p.local) {
+        case NloptMlslParams::Local::LN_COBYLA: return NLOPT_LN_COBYLA;
+        case NloptMlslParams::Local::LN_NELDERMEAD: return NLOPT_LN_NELDERMEAD;
+        case NloptMlslParams::Local::LN_SBPLX: return NLOPT_LN_SBPLX;
+        case NloptMlslParams::Local::LN_BOBYQA: break;
+    }
+    return NLOPT_LN_BOBYQA;
 }
 inline double population_of(const NloptPopulationParams& p) { return p.population; }
 inline double population_of(const NloptNoParams&) { return 0.0; }

@@ -26,6 +26,8 @@
 namespace miso {
 
 struct SOParams {
+    enum class EggDraw { scalar, per_dimension };
+    enum class ExplorationBounds { per_dimension, first_dimension };
     // clang-format off
     double c1 = 0.5;               ///< food quantity scale of Eq. (5)
     double c2 = 0.05;              ///< exploration step of Eq. (6)
@@ -34,8 +36,8 @@ struct SOParams {
     double temp_threshold = 0.6;   ///< Temp above this: move towards the food only
     double fight_threshold = 0.6;  ///< one U(0,1) draw per iteration above this: fight, else mate
     double egg_probability = 0.5;  ///< chance per mating iteration that eggs hatch, Eq. (13)
-    double egg_draw = 0;           ///< 0 "scalar": one u for all coordinates (reference); 1 "per_dimension"
-    double exploration_bounds = 0; ///< Eq. (6)'s Xmin, Xmax: 0 "per_dimension"; 1 "first_dimension" (reference file: lb(1), ub(1))
+    EggDraw egg_draw = EggDraw::scalar;  ///< "scalar": one u for all coordinates (reference); "per_dimension"
+    ExplorationBounds exploration_bounds = ExplorationBounds::per_dimension;  ///< Eq. (6)'s Xmin, Xmax: "per_dimension"; "first_dimension" (reference file: lb(1), ub(1))
     // clang-format on
 
     void check() const {
@@ -58,11 +60,12 @@ struct SOParams {
                  0.0, 1.0)
             .add_choice(&P::egg_draw, "egg_draw",
                         "egg position: one scalar draw on the box diagonal (reference) or per dimension",
-                        {"scalar", "per_dimension"})
+                        {{"scalar", EggDraw::scalar}, {"per_dimension", EggDraw::per_dimension}})
             .add_choice(&P::exploration_bounds, "exploration_bounds",
                         "Xmin, Xmax of the exploration step, Eq. (6): each coordinate's own bounds, or the first "
                         "dimension's for every coordinate (reference file)",
-                        {"per_dimension", "first_dimension"});
+                        {{"per_dimension", ExplorationBounds::per_dimension},
+                         {"first_dimension", ExplorationBounds::first_dimension}});
     }
 
     static const detail::ParamTable<SOParams>& table() {
@@ -189,7 +192,7 @@ private:
         Rng& rng = ctx.rng;
         const Vec& lb = ctx.lb;
         const Vec& ub = ctx.ub;
-        const bool own_bounds = p.exploration_bounds == 0;
+        const bool own_bounds = p.exploration_bounds == SOParams::ExplorationBounds::per_dimension;
         ability.resize(count);
         for (Index i = first; i < first + count; ++i) {
             const double df = df_draw();
@@ -287,7 +290,7 @@ private:
         Index worst = first;
         for (Index i = first + 1; i < first + count; ++i)
             if (fit[static_cast<std::size_t>(i)] > fit[static_cast<std::size_t>(worst)]) worst = i;
-        if (p.egg_draw == 0) {
+        if (p.egg_draw == SOParams::EggDraw::scalar) {
             const double u = ctx.rng.uniform();
             for (Index j = 0; j < ctx.D; ++j) Xnew(j, worst) = ctx.lb[j] + u * (ctx.ub[j] - ctx.lb[j]);  // Eq. (13)
         } else {

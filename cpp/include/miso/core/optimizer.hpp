@@ -124,6 +124,8 @@ public:
     virtual void set_param(const std::string& name, double value) = 0;
     virtual void set_param_choice(const std::string& name, const std::string& choice) = 0;
     virtual double get_param(const std::string& name) const = 0;
+    /// The current choice of a choice parameter, by name (get_param gives its index).
+    virtual std::string get_param_choice(const std::string& name) const = 0;
     bool has_param(const std::string& name) const {
         for (const auto& s : param_specs())
             if (s.name == name) return true;
@@ -411,9 +413,9 @@ inline void Optimizer::run_into(const Problem& problem, const RunOptions& o, Res
     }
 }
 
-/// The common base of concrete algorithms: a params struct P (public double fields with
-/// defaults, `static const detail::ParamTable<P>& table()`, `void check() const`) and the
-/// Optimizer plumbing that goes with it.
+/// The common base of concrete algorithms: a params struct P (public fields with defaults:
+/// doubles, and enum classes for choice parameters; `static const detail::ParamTable<P>&
+/// table()`, `void check() const`) and the Optimizer plumbing that goes with it.
 template <class Derived, class P>
 class Algorithm : public Optimizer {
 public:
@@ -431,6 +433,9 @@ public:
         P::table().set_choice(m_p, n, c, name());
     }
     double get_param(const std::string& n) const override { return P::table().get(m_p, n, name()); }
+    std::string get_param_choice(const std::string& n) const override {
+        return P::table().get_choice(m_p, n, name());
+    }
 
     const P& params() const { return m_p; }
     P& params() { return m_p; }

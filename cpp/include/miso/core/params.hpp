@@ -1,10 +1,12 @@
 // Named algorithm parameters (NLopt's set_param/get_param vocabulary).
 //
-// Each algorithm keeps its constants in a plain struct of doubles with documented defaults
-// (LBFGSpp style) and describes them once in a table of ParamSpec; the table drives
+// Each algorithm keeps its constants in a plain struct with documented defaults (LBFGSpp
+// style) and describes them once in a table of ParamSpec; the table drives
 // set_param/get_param, validation, miso::opt, the Python keyword options and methods().
-// Choice parameters (e.g. which branch test MISO uses) are stored as the index of the choice
-// and can be set by name.
+// Numeric parameters are doubles. A choice parameter (e.g. which branch test MISO uses) is a
+// named enum class whose enumerators carry the choices' names, as LBFGSpp's Param.h does; the
+// table maps each name to its enumerator, so it is set by name or by index (the enumerator's
+// position, which is what get_param and the spec's default report) and reports its name.
 #pragma once
 
 #include "miso/core/problem.hpp"
@@ -13,7 +15,10 @@
 #include <cctype>
 #include <cmath>
 #include <stdexcept>
+#include <functional>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace miso {
@@ -35,24 +40,48 @@ inline std::string lower_case(std::string s) {
     return s;
 }
 
-/// A ParamSpec bound to a member of a params struct P.
+/// A ParamSpec bound to a member of a params struct P: a double, or a choice enum read and
+/// written as its index.
 template <class P>
 struct ParamEntry {
     ParamSpec spec;
-    double P::*field;
+    std::function<double(const P&)> get;      ///< the value, or the choice's index
+    std::function<void(P&, double)> assign;   ///< from a value already checked against spec
 };
 
 template <class P>
 class ParamTable {
 public:
-    ParamTable& add(double P::*field, std::string name, std::string doc, double lo = -inf, double hi = inf,
+    template <class C>
+    ParamTable& add(double C::*member, std::string name, std::string doc, double lo = -inf, double hi = inf,
                     bool integer = false) {
-        m_entries.push_back({ParamSpec{std::move(name), std::move(doc), 0.0, lo, hi, integer, {}}, field});
+        static_assert(std::is_base_of<C, P>::value, "the parameter must be a member of the params struct");
+        double P::*field = member;
+        m_entries.push_back({ParamSpec{std::move(name), std::move(doc), 0.0, lo, hi, integer, {}},
+                             [field](const P& p) { return p.*field; },
+                             [field](P& p, double v) { p.*field = v; }});
         return *this;
     }
-    ParamTable& add_choice(double P::*field, std::string name, std::string doc, std::vector<std::string> choices) {
-        const double hi = static_cast<double>(choices.size()) - 1.0;
-        m_entries.push_back({ParamSpec{std::move(name), std::move(doc), 0.0, 0.0, hi, true, std::move(choices)}, field});
+
+    /// A choice parameter: an enum class member and its enumerators with their names, in
+    /// enumerator order (the index of a choice is its enumerator's value, checked here).
+    template <class E, class C>
+    ParamTable& add_choice(E C::*member, std::string name, std::string doc,
+                           std::vector<std::pair<std::string, E>> choices) {
+        static_assert(std::is_enum<E>::value, "a choice parameter is an enum");
+        static_assert(std::is_base_of<C, P>::value, "the parameter must be a member of the params struct");
+        E P::*field = member;
+        std::vector<std::string> names;
+        for (std::size_t i = 0; i < choices.size(); ++i) {
+            if (static_cast<std::size_t>(choices[i].second) != i)
+                throw std::logic_error("choice '" + choices[i].first + "' of parameter '" + name +
+                                       "' is not listed at its enumerator's position");
+            names.push_back(choices[i].first);
+        }
+        const double hi = static_cast<double>(names.size()) - 1.0;
+        m_entries.push_back({ParamSpec{std::move(name), std::move(doc), 0.0, 0.0, hi, true, std::move(names)},
+                             [field](const P& p) { return static_cast<double>(static_cast<int>(p.*field)); },
+                             [field](P& p, double v) { p.*field = static_cast<E>(static_cast<int>(v)); }});
         return *this;
     }
 
@@ -62,7 +91,7 @@ public:
         std::vector<ParamSpec> out;
         for (const auto& e : m_entries) {
             out.push_back(e.spec);
-            out.back().default_value = defaults.*(e.field);
+            out.back().default_value = e.get(defaults);
         }
         return out;
     }
@@ -90,7 +119,7 @@ public:
             throw std::invalid_argument("invalid value " + fmt_double(value) + " for parameter '" + name + "' of " +
                                         algorithm + ": expected " + range);
         }
-        p.*(e.field) = value;
+        e.assign(p, value);
     }
 
     void set_choice(P& p, const std::string& name, const std::string& choice, const std::string& algorithm) const {
@@ -98,7 +127,7 @@ public:
         const auto& c = e.spec.choices;
         for (std::size_t i = 0; i < c.size(); ++i)
             if (c[i] == choice) {
-                p.*(e.field) = static_cast<double>(i);
+                e.assign(p, static_cast<double>(i));
                 return;
             }
         std::string known;
@@ -108,7 +137,15 @@ public:
     }
 
     double get(const P& p, const std::string& name, const std::string& algorithm) const {
-        return p.*(find(name, algorithm).field);
+        return find(name, algorithm).get(p);
+    }
+
+    /// The name of a choice parameter's current choice.
+    std::string get_choice(const P& p, const std::string& name, const std::string& algorithm) const {
+        const auto& e = find(name, algorithm);
+        if (e.spec.choices.empty())
+            throw std::invalid_argument("parameter '" + name + "' of " + algorithm + " is not a choice parameter");
+        return e.spec.choices[static_cast<std::size_t>(e.get(p))];
     }
 
 private:
