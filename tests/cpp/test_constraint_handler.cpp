@@ -1,7 +1,7 @@
 // Constraint handling as an interface (core/constraint_handler.hpp): penalty and Deb's rules
 // give the bits they gave as a switch inside the Evaluator, the ε-constraint method and the
 // adaptive penalty follow their papers, and a handler registered from this file alone runs
-// through make_optimizer(...)->run.
+// through make_optimizer(...)->run and miso::opt.
 #include <doctest/doctest.h>
 
 #include <miso/miso.hpp>
@@ -178,6 +178,31 @@ TEST_CASE("a handler registered from outside the library runs through make_optim
     CHECK(toy_counts.fitness_calls == rp.nfev);
     CHECK(rp.violation < 1e-6);
     CHECK(rp.f <= r.f);
+
+    // miso::opt selects it the same way as the built-in ones, by name or by registry index.
+    struct Disk {
+        static double f(const std::vector<double>& x, std::vector<double>&, void*) { return x[0] * x[0] + x[1] * x[1]; }
+        static double g(unsigned, const double* x, double*, void*) { return 0.6 - x[0]; }  // x0 >= 0.6
+    };
+    miso::opt nl("MISO", 2);
+    nl.set_lower_bounds(-2.0);
+    nl.set_upper_bounds(2.0);
+    nl.set_min_objective(Disk::f, nullptr);
+    nl.add_inequality_constraint(Disk::g, nullptr);
+    nl.set_maxeval(3000);
+    nl.set_constraint_handling("toy_linear");
+    const auto index = static_cast<double>(std::find(names.begin(), names.end(), "toy_linear") - names.begin());
+    CHECK(nl.get_param("constraint_handling", -1.0) == index);
+    toy_counts = {};
+    std::vector<double> x{1.0, 1.0};
+    double fx = 0.0;
+    nl.optimize(x, fx);
+    CHECK(toy_counts.fitness_calls == nl.get_numevals());
+    CHECK(fx == doctest::Approx(0.36).epsilon(1e-3));
+    nl.set_param("constraint_handling", 0);
+    CHECK(nl.get_constraint_handling() == "penalty");
+    nl.set_param("constraint_handling", index);
+    CHECK(nl.get_constraint_handling() == "toy_linear");
 }
 
 TEST_CASE("epsilon: the level schedule of Takahama & Sakai and ε level comparisons") {

@@ -413,11 +413,28 @@ TEST_CASE("opt: set_param/get_param reach the algorithm's constants") {
     CHECK(std::string(o.nth_param(0)) == "c1");
     CHECK(o.nth_param(o.num_params()) == nullptr);
 
-    // Run-level parameters.
+    // Run-level parameters. constraint_handling is an index into the handler registry: every
+    // registered handler is selectable, by index or by name, and nothing else.
+    const auto handlers = miso::constraint_handler_names();
+    REQUIRE(handlers.size() >= 4);
     CHECK(o.get_param("constraint_handling", -1.0) == 0.0);
-    o.set_param("constraint_handling", 1);
-    CHECK(o.get_param("constraint_handling", -1.0) == 1.0);
-    CHECK_THROWS_AS(o.set_param("constraint_handling", 2), std::invalid_argument);
+    CHECK(o.get_constraint_handling() == "penalty");
+    for (std::size_t i = 0; i < handlers.size(); ++i) {
+        o.set_param("constraint_handling", static_cast<double>(i));
+        CHECK(o.get_param("constraint_handling", -1.0) == static_cast<double>(i));
+        CHECK(o.get_constraint_handling() == handlers[i]);
+        o.set_constraint_handling("penalty");
+        o.set_constraint_handling(handlers[i]);
+        CHECK(o.get_param("constraint_handling", -1.0) == static_cast<double>(i));
+    }
+    CHECK_THROWS_WITH_AS(o.set_param("constraint_handling", static_cast<double>(handlers.size())),
+                         doctest::Contains("expected one of 0 (penalty), 1 (deb), 2 (epsilon), 3 (adaptive)"),
+                         std::invalid_argument);
+    CHECK_THROWS_AS(o.set_param("constraint_handling", -1), std::invalid_argument);
+    CHECK_THROWS_AS(o.set_param("constraint_handling", 0.5), std::invalid_argument);
+    CHECK_THROWS_WITH_AS(o.set_constraint_handling("death"), doctest::Contains("unknown constraint_handling 'death'"),
+                         std::invalid_argument);
+    o.set_constraint_handling("penalty");
 
     // A parameter changes the run: same seed, different c1, different result.
     Sphere s1, s2;
@@ -446,13 +463,17 @@ TEST_CASE("opt: inequality and equality constraints") {
         static double g(unsigned, const double* x, double*, void*) { return 0.6 - x[0]; }   // x0 >= 0.6
         static double h(const std::vector<double>& x, std::vector<double>&, void*) { return x[0] + x[1] - 1.0; }
     };
-    for (int handling : {0, 1}) {
-        CAPTURE(handling);
+    // Every handler of the registry (penalty, deb, epsilon, adaptive, ...) solves it through
+    // miso::opt, chosen by its index.
+    const auto handlers = miso::constraint_handler_names();
+    for (std::size_t handling = 0; handling < handlers.size(); ++handling) {
+        CAPTURE(handlers[handling]);
         miso::opt o("MISO", 2);
         o.set_lower_bounds(-2.0);
         o.set_upper_bounds(2.0);
         o.set_min_objective(C::f, nullptr);
-        o.set_param("constraint_handling", handling);
+        o.set_param("constraint_handling", static_cast<double>(handling));
+        CHECK(o.get_constraint_handling() == handlers[handling]);
         o.set_maxeval(6000);
 
         // min x0^2 + x1^2 s.t. x0 >= 0.6: 0.36 at (0.6, 0).

@@ -12,7 +12,9 @@
 //  - x0 is evaluated first as one member of the initial population (as NLopt's CRS2, ISRES
 //    and ESCH do);
 //  - inequality constraints are supported by every method through the run's constraint
-//    handling (static penalty by default, Deb's rules by set_param("constraint_handling", 1));
+//    handling: any registered handler (core/constraint_handler.hpp), static penalty by default,
+//    chosen by name (set_constraint_handling("deb")) or by its index in
+//    constraint_handler_names() (set_param("constraint_handling", 1));
 //    an equality constraint h(x) = 0 is handled as |h(x)| - tol <= 0;
 //  - set_local_optimizer(local) turns on the polish by local.get_algorithm() inside the budget;
 //  - a run that saw no finite objective value ends in FAILURE (thrown as std::runtime_error, as
@@ -192,13 +194,29 @@ public:
         m_s.polish_method = nlopt_algorithm_to_string(static_cast<nlopt_algorithm>(local.get_algorithm()));
     }
 
-    /// Algorithm parameters by name (the algorithm's own, plus "constraint_handling" 0/1,
-    /// "penalty", "penalty_power", "polish" 0/1 and "polish_fraction").
+    /// Extension: the constraint handler by name, any of constraint_handler_names() (the built-in
+    /// "penalty", "deb", "epsilon", "adaptive" and any registered one); throws invalid_argument
+    /// for an unknown name.
+    void set_constraint_handling(const std::string& name) {
+        m_s.constraint_handling = constraint_handling_from_string(name);
+    }
+    const std::string& get_constraint_handling() const { return m_s.constraint_handling.name(); }
+
+    /// Algorithm parameters by name (the algorithm's own, plus "constraint_handling" = the
+    /// handler's index in constraint_handler_names(), "penalty", "penalty_power", "polish" 0/1
+    /// and "polish_fraction").
     void set_param(const char* name, double v) {
         const std::string n(name);
         if (n == "constraint_handling") {
-            if (v != 0 && v != 1) throw std::invalid_argument("constraint_handling must be 0 (penalty) or 1 (deb)");
-            m_s.constraint_handling = v == 0 ? ConstraintHandling::penalty : ConstraintHandling::deb;
+            const auto names = constraint_handler_names();
+            if (!(v >= 0 && v < static_cast<double>(names.size()) && v == std::floor(v))) {
+                std::string known;
+                for (std::size_t i = 0; i < names.size(); ++i)
+                    known += (i ? ", " : "") + std::to_string(i) + " (" + names[i] + ")";
+                throw std::invalid_argument("invalid value " + detail::fmt_double(v) +
+                                            " for constraint_handling: expected one of " + known);
+            }
+            m_s.constraint_handling = ConstraintHandling(names[static_cast<std::size_t>(v)]);
         } else if (n == "penalty") {
             m_s.penalty = v;
         } else if (n == "penalty_power") {
@@ -213,7 +231,12 @@ public:
     }
     double get_param(const char* name, double defaultval) const {
         const std::string n(name);
-        if (n == "constraint_handling") return m_s.constraint_handling == ConstraintHandling::deb ? 1 : 0;
+        if (n == "constraint_handling") {
+            const auto names = constraint_handler_names();
+            for (std::size_t i = 0; i < names.size(); ++i)
+                if (names[i] == m_s.constraint_handling.name()) return static_cast<double>(i);
+            return defaultval;  // not reached: only registered names are stored
+        }
         if (n == "penalty") return m_s.penalty;
         if (n == "penalty_power") return m_s.penalty_power;
         if (n == "polish") return m_s.polish ? 1 : 0;
@@ -409,7 +432,7 @@ private:
         double polish_fraction = defaults::polish_fraction;
         double penalty = defaults::penalty;
         double penalty_power = defaults::penalty_power;
-        ConstraintHandling constraint_handling = ConstraintHandling::penalty;
+        ConstraintHandling constraint_handling;  // ConstraintHandling{}: the default handler
         int numevals = 0;
         result last_result = nlopt::FAILURE;
         double last_value = HUGE_VAL;
