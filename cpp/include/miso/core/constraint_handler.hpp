@@ -38,7 +38,8 @@ namespace miso {
 
 /// The name of a registered constraint handler (RunOptions::constraint_handling). The
 /// built-in names are constants, so `ConstraintHandling::deb` reads as it did when this was an
-/// enum; any registered name converts from a string.
+/// enum; any registered name converts from a string. A default-constructed one is the run
+/// default, the static penalty: the one place that default is written.
 class ConstraintHandling {
 public:
     static constexpr const char* penalty = "penalty";

@@ -17,5 +17,7 @@ inline constexpr double penalty_power = 2.0;
 inline constexpr double polish_fraction = 0.1;
 /// The polish method: "auto" picks by problem (detail::polish_plan).
 inline constexpr const char* polish_method = "auto";
+// The default constraint handler (the static penalty) is ConstraintHandling{}'s, in
+// core/constraint_handler.hpp, next to the handlers' names.
 
 }  // namespace miso::defaults

@@ -29,8 +29,9 @@ struct EvaluatorOptions {
     double stopval = -inf;
     /// Wall-clock limit in seconds (<= 0 = off).
     double max_time = 0.0;
-    /// The registered constraint handler (core/constraint_handler.hpp) the run uses.
-    ConstraintHandling constraint_handling = ConstraintHandling::penalty;
+    /// The registered constraint handler (core/constraint_handler.hpp) the run uses; default
+    /// ConstraintHandling{}, the static penalty.
+    ConstraintHandling constraint_handling;
     /// Penalty coefficient and exponent of the static penalty.
     double penalty = defaults::penalty;
     double penalty_power = defaults::penalty_power;

@@ -55,8 +55,9 @@ struct RunOptions {
     std::uint64_t seed = 0;
 
     /// A registered constraint handler by name (core/constraint_handler.hpp): "penalty",
-    /// "deb", "epsilon", "adaptive" or one registered with register_constraint_handler.
-    ConstraintHandling constraint_handling = ConstraintHandling::penalty;
+    /// "deb", "epsilon", "adaptive" or one registered with register_constraint_handler; default
+    /// ConstraintHandling{}, the static penalty.
+    ConstraintHandling constraint_handling;
     /// Static penalty λ·Σ max(0, g_k)^p (core/defaults.hpp says where λ and p come from).
     double penalty = defaults::penalty;
     double penalty_power = defaults::penalty_power;
