@@ -61,6 +61,9 @@ std::string shape_of(const ::py::object& a) {
     return s + (shape.size() == 1 ? ",)" : ")");
 }
 
+/// A number as Python writes it (repr of a float): the format of the library's messages here.
+std::string python_repr(double v) { return ::py::repr(::py::float_(v)).cast<std::string>(); }
+
 /// True for a numpy array or scalar whose dtype holds real numbers (signed, unsigned, float).
 bool real_dtype(const ::py::object& a) {
     const std::string kind = ::py::str(a.attr("dtype").attr("kind"));
@@ -76,7 +79,7 @@ public:
     PyProblem(::py::object fun, Vec lower, Vec upper, Mode mode, std::string name)
         : m_fun(std::move(fun)), m_lower(std::move(lower)), m_upper(std::move(upper)), m_mode(mode),
           m_name(std::move(name)) {
-        detail::check_bounds(m_lower, m_upper);
+        detail::check_bounds(m_lower, m_upper, python_repr);
     }
     ~PyProblem() override {
         ::py::gil_scoped_acquire gil;
@@ -556,6 +559,16 @@ void bind_core(::py::module_& m) {
     m.def("methods", &methods, "the registered methods with their parameters, tags and paper column");
     m.def("run_defaults", &run_defaults, "the defaults of the run options (RunOptions{} in C++)");
     m.def("constraint_handling_names", &constraint_handler_names, "the registered constraint handlers' names");
+    m.def(
+        "check_bounds",
+        [](const Array& lower, const Array& upper) {
+            if (lower.ndim() != 1 || upper.ndim() != 1)
+                throw std::invalid_argument("lower and upper must be 1-D arrays");
+            detail::check_bounds(Eigen::Map<const Vec>(lower.data(), lower.shape(0)),
+                                 Eigen::Map<const Vec>(upper.data(), upper.shape(0)), python_repr);
+        },
+        ::py::arg("lower"), ::py::arg("upper"),
+        "the library's bounds check (ValueError naming the first bad bound), with Python's number format");
 }
 
 }  // namespace miso::py

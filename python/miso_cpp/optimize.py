@@ -161,21 +161,15 @@ def _bounds_arrays(bounds: Any) -> tuple[np.ndarray, np.ndarray]:
         except (TypeError, ValueError) as exc:
             raise ValueError(f"bounds must be a sequence of (low, high) pairs or scipy.optimize.Bounds: {exc}") from None
         if arr.size == 0:
-            raise ValueError("dimension must be >= 1, got 0 bounds")
-        if arr.ndim != 2 or arr.shape[1] != 2:
+            lo = hi = np.empty(0)  # the C++ check names it (dimension must be >= 1)
+        elif arr.ndim != 2 or arr.shape[1] != 2:
             raise ValueError(f"bounds must be a sequence of (low, high) pairs, got an array of shape {arr.shape}")
-        lo, hi = arr[:, 0].copy(), arr[:, 1].copy()
-    if lo.shape != hi.shape:
-        raise ValueError(f"bounds length mismatch: {lo.size} lower and {hi.size} upper bounds")
-    if lo.size == 0:
-        raise ValueError("dimension must be >= 1, got 0 bounds")
-    for i, (a, b) in enumerate(zip(lo, hi)):
-        if not math.isfinite(a):
-            raise ValueError(f"lower bound {i} is not finite: {a}")
-        if not math.isfinite(b):
-            raise ValueError(f"upper bound {i} is not finite: {b}")
-        if a > b:
-            raise ValueError(f"lower bound {i} ({a}) > upper bound ({b})")
+        else:
+            lo, hi = arr[:, 0].copy(), arr[:, 1].copy()
+    if lo.ndim != 1 or hi.ndim != 1:
+        raise ValueError(f"bounds must be one-dimensional, got lower of shape {lo.shape} and upper of shape {hi.shape}")
+    # The library's one bounds check (dimension, lengths, finiteness, order), with its messages.
+    _core.check_bounds(lo, hi)
     if np.array_equal(lo, hi):
         warnings.warn(
             f"the bounds fix every variable (lower == upper == {lo.tolist()}): every evaluation is at that one "

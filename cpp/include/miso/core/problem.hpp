@@ -75,22 +75,26 @@ inline std::string fmt_double(double v) {
     return os.str();
 }
 
-/// Throws std::invalid_argument naming the first bad bound.
-inline void check_bounds(const Vec& lower, const Vec& upper) {
+/// How check_bounds writes a number in its messages: fmt_double in C++; the Python binding
+/// passes Python's repr, so that Python users read their own numbers (1.0, not 1).
+using NumberFormat = std::string (*)(double);
+
+/// Throws std::invalid_argument naming the first bad bound. The one bounds check of the library:
+/// every problem, the Evaluator, the run loop and Python's minimize/Optimizer (through the
+/// binding's check_bounds) use it.
+inline void check_bounds(const Vec& lower, const Vec& upper, NumberFormat fmt = fmt_double) {
     if (lower.size() == 0) throw std::invalid_argument("dimension must be >= 1, got 0");
     if (lower.size() != upper.size())
         throw std::invalid_argument("bounds length mismatch: lower has " + std::to_string(lower.size()) +
                                     " entries, upper has " + std::to_string(upper.size()));
     for (Index i = 0; i < lower.size(); ++i) {
         if (!std::isfinite(lower[i]))
-            throw std::invalid_argument("lower bound " + std::to_string(i) + " is not finite: " +
-                                        fmt_double(lower[i]));
+            throw std::invalid_argument("lower bound " + std::to_string(i) + " is not finite: " + fmt(lower[i]));
         if (!std::isfinite(upper[i]))
-            throw std::invalid_argument("upper bound " + std::to_string(i) + " is not finite: " +
-                                        fmt_double(upper[i]));
+            throw std::invalid_argument("upper bound " + std::to_string(i) + " is not finite: " + fmt(upper[i]));
         if (lower[i] > upper[i])
-            throw std::invalid_argument("lower bound " + std::to_string(i) + " (" + fmt_double(lower[i]) +
-                                        ") > upper bound (" + fmt_double(upper[i]) + ")");
+            throw std::invalid_argument("lower bound " + std::to_string(i) + " (" + fmt(lower[i]) +
+                                        ") > upper bound (" + fmt(upper[i]) + ")");
     }
 }
 
