@@ -21,7 +21,7 @@ import miso_cpp
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="coco_run", help="directory for exdata/ and ppdata/")
-    ap.add_argument("--method", default="MISO")
+    ap.add_argument("--method", default=miso_cpp.registry.DEFAULT_METHOD)
     ap.add_argument("--functions", default="1,8,15", help="bbob function indices")
     ap.add_argument("--dimensions", default="2,3,5,10")
     ap.add_argument("--instances", default="1")

@@ -20,7 +20,7 @@ import miso_cpp
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="ioh_run")
-    ap.add_argument("--method", default="MISO")
+    ap.add_argument("--method", default=miso_cpp.registry.DEFAULT_METHOD)
     ap.add_argument("--functions", default="1,8,21")
     ap.add_argument("--dimension", type=int, default=5)
     ap.add_argument("--runs", type=int, default=3)

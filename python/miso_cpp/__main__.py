@@ -22,6 +22,8 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from .experiments.grid import BASE_SEED, PAPER_BUDGET
+from .experiments.runner import EXECUTORS
 from .registry import REFERENCE, RUN_DEFAULTS
 
 __all__ = ["main", "build_parser"]
@@ -43,18 +45,19 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--algorithms", default="all", help="comma-separated names, or 'all' (default)")
     r.add_argument("--problems", nargs="+", required=True,
                    help="problem specs: cec2022:F1-F12:10, cec2017:all:30, engineering:all, uav, classic:sphere:10")
-    r.add_argument("--runs", type=int, default=30, help="independent runs (default 30)")
+    r.add_argument("--runs", type=int, default=PAPER_BUDGET["runs"], help="independent runs (default %(default)s)")
     r.add_argument("--run-index", type=int, action="append", default=None,
                    help="run only this run index (repeatable); it gets the same seed as in the full grid")
     r.add_argument("--pop", type=int, default=RUN_DEFAULTS["pop_size"], help="population size N (default %(default)s)")
     r.add_argument("--iters", type=int, default=RUN_DEFAULTS["max_iter"],
                    help="iterations T (default %(default)s; 0 with --max-evals)")
     r.add_argument("--max-evals", type=int, default=0, help="strict evaluation budget per run (default: none)")
-    r.add_argument("--seed", type=int, default=2024, help="base seed (default 2024)")
+    r.add_argument("--seed", type=int, default=BASE_SEED, help="base seed (default %(default)s)")
     r.add_argument("--params", default=None, help='JSON {"ALG": {"param": value}} of algorithm parameters')
     from .optimize import constraint_handling_names
 
-    r.add_argument("--constraint-handling", choices=constraint_handling_names(), default="penalty")
+    r.add_argument("--constraint-handling", choices=constraint_handling_names(),
+                   default=RUN_DEFAULTS["constraint_handling"])
     r.add_argument("--diagnostics", action="store_true", help="also store diversity, I_C, exploration per iteration")
     r.add_argument("--db", default=_DEFAULT_DB, help=f"SQLite results file (default {_DEFAULT_DB})")
     _executor_args(r)
@@ -89,7 +92,7 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--out", default=None, help="output directory (default results/quick or results/full)")
     rp.add_argument("--runs", type=int, default=None, help="override the runs per algorithm and problem")
     rp.add_argument("--iters", type=int, default=RUN_DEFAULTS["max_iter"], help="override T (default %(default)s)")
-    rp.add_argument("--seed", type=int, default=2024)
+    rp.add_argument("--seed", type=int, default=BASE_SEED)
     rp.add_argument("--no-figures", action="store_true")
     rp.add_argument("--format", default="png,pdf")
     rp.add_argument("--paper", default=None,
@@ -104,7 +107,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _executor_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--executor", default="auto", choices=("auto", "thread", "process", "dask", "serial"))
+    p.add_argument("--executor", default="auto", choices=EXECUTORS)
     p.add_argument("--workers", type=int, default=None, help="parallel runs (default: all cores)")
     p.add_argument("--scheduler", default=None, help="dask scheduler address tcp://HOST:PORT (with --executor dask)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")

@@ -43,6 +43,9 @@ __all__ = [
 
 #: The paper's protocol (section 4.1): N = 30, T = 500, 30 independent runs.
 PAPER_BUDGET = {"pop_size": RUN_DEFAULTS["pop_size"], "max_iter": RUN_DEFAULTS["max_iter"], "max_evals": 0, "runs": 30}
+#: The base seed of the experiment commands (``miso-cpp run``, ``reproduce``, ``uav``): run r of a
+#: problem gets ``run_seed(BASE_SEED, key, r)``.
+BASE_SEED = 2024
 
 #: Largest population, iteration count, evaluation budget and run count a grid accepts: far above
 #: any experiment's needs, and small enough that no value overflows the C++ integer types.
@@ -244,7 +247,7 @@ class Task:
     max_iter: int = RUN_DEFAULTS["max_iter"]
     max_evals: int = 0
     params: str = "{}"
-    constraint_handling: str = "penalty"
+    constraint_handling: str = RUN_DEFAULTS["constraint_handling"]
     record_diagnostics: bool = False
 
     @property
@@ -282,7 +285,7 @@ def make_grid(
     max_iter: int | None = PAPER_BUDGET["max_iter"],
     max_evals: int | None = None,
     params: dict[str, dict[str, Any]] | None = None,
-    constraint_handling: str = "penalty",
+    constraint_handling: str = RUN_DEFAULTS["constraint_handling"],
     record_diagnostics: bool = False,
 ) -> list[Task]:
     """Every (algorithm, problem, run) task of a grid, problems outermost.

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import registry
-from .grid import Task, make_grid
+from .grid import BASE_SEED, PAPER_BUDGET, Task, make_grid
 
 __all__ = ["ABLATION", "PAPER_ALGORITHMS", "Plan", "full_plan", "quick_plan", "reproduce", "write_figures"]
 
@@ -39,7 +39,7 @@ class Plan:
     pop_size: int = registry.RUN_DEFAULTS["pop_size"]
     max_iter: int = registry.RUN_DEFAULTS["max_iter"]
     max_evals: int = 0  # a strict evaluation budget (0: none; max_iter=0 then derives T from it)
-    base_seed: int = 2024
+    base_seed: int = BASE_SEED
     record_diagnostics: bool = True
     missing: list[str] = dataclasses.field(default_factory=list)
     report_algorithms: list[str] | None = None  # the tables' algorithms (None: all stored)
@@ -70,7 +70,7 @@ def _available() -> dict[str, Any]:
     return avail
 
 
-def quick_plan(runs: int = 5, max_iter: int = registry.RUN_DEFAULTS["max_iter"], base_seed: int = 2024) -> Plan:
+def quick_plan(runs: int = 5, max_iter: int = registry.RUN_DEFAULTS["max_iter"], base_seed: int = BASE_SEED) -> Plan:
     """CEC2022 D = 10 (or the classic functions at D = 10 without CEC) and the welded beam, every method of
     the paper (the twelve of Tables 4-23 and the ablation variants; ``--sota`` compares the others)."""
     av = _available()
@@ -89,7 +89,8 @@ def quick_plan(runs: int = 5, max_iter: int = registry.RUN_DEFAULTS["max_iter"],
     return Plan("quick", [(methods, specs)], runs, max_iter=max_iter, base_seed=base_seed, missing=missing)
 
 
-def full_plan(runs: int = 30, max_iter: int = registry.RUN_DEFAULTS["max_iter"], base_seed: int = 2024) -> Plan:
+def full_plan(runs: int = PAPER_BUDGET["runs"], max_iter: int = registry.RUN_DEFAULTS["max_iter"],
+              base_seed: int = BASE_SEED) -> Plan:
     """The whole paper (see the module docstring)."""
     av = _available()
     methods = av["methods"]

@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import registry
+from .grid import BASE_SEED
 from .reproduce import Plan
 
 __all__ = ["PAPER_BEST", "PROTOCOLS", "SOTA_ALGORITHMS", "SotaBlock", "sota_algorithms", "sota_blocks",
@@ -135,7 +136,7 @@ def ranking_table(frames: dict[str, Any]) -> Any:
     return table
 
 
-def reproduce_sota(quick: bool, out_dir: str | Path, *, runs: int | None = None, base_seed: int = 2024,
+def reproduce_sota(quick: bool, out_dir: str | Path, *, runs: int | None = None, base_seed: int = BASE_SEED,
                    algorithms: Sequence[str] | None = None, blocks: Sequence[SotaBlock] | None = None,
                    executor: str = "auto", workers: int | None = None, scheduler: str | None = None,
                    progress: bool = True, figures: bool = True, formats: Sequence[str] = ("png", "pdf"),

@@ -15,6 +15,10 @@ import sys
 from pathlib import Path
 from typing import List, Optional, Sequence
 
+from ..experiments.grid import BASE_SEED, PAPER_BUDGET
+from ..experiments.runner import EXECUTORS
+from ..registry import REFERENCE
+
 __all__ = ["main", "build_parser"]
 
 
@@ -24,10 +28,11 @@ def build_parser() -> argparse.ArgumentParser:
         description="Table 17 of the MISO paper: 3-D UAV path planning, every algorithm over several runs.",
     )
     p.add_argument("--methods", default=None, help="comma-separated algorithms (default: every method miso_cpp.methods() lists)")
-    p.add_argument("--runs", type=int, default=30, help="independent runs per algorithm (default 30)")
-    p.add_argument("--iters", type=int, default=500, help="iterations T per run (default 500)")
-    p.add_argument("--pop", type=int, default=30, help="population size N (default 30)")
-    p.add_argument("--seed", type=int, default=2024,
+    p.add_argument("--runs", type=int, default=PAPER_BUDGET["runs"],
+                   help="independent runs per algorithm (default %(default)s)")
+    p.add_argument("--iters", type=int, default=PAPER_BUDGET["max_iter"], help="iterations T per run (default %(default)s)")
+    p.add_argument("--pop", type=int, default=PAPER_BUDGET["pop_size"], help="population size N (default %(default)s)")
+    p.add_argument("--seed", type=int, default=BASE_SEED,
                    help="base seed; run r's seed is experiments.grid.run_seed(seed, problem key, r), as in miso-cpp run")
     p.add_argument("--out", default=None, help="directory for the CSV files and the figures (default: print only)")
     p.add_argument("--init", choices=("feasible", "random"), default="feasible",
@@ -35,11 +40,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scenario", default="paper", help="a preset name (paper, template) or a .toml/.json scenario file")
     p.add_argument("--infeasible", choices=("death", "graded"), default=None,
                    help="override the scenario's infeasibility handling (death penalty 1e33 or graded penalty)")
-    p.add_argument("--reference", default="MISO", help="algorithm the Wilcoxon column compares against (default MISO)")
+    p.add_argument("--reference", default=REFERENCE,
+                   help=f"algorithm the Wilcoxon column compares against (default {REFERENCE})")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
     p.add_argument("--save-scenario", default=None, help="also write the scenario used to this .toml/.json file")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
-    p.add_argument("--executor", default="serial", choices=("auto", "thread", "process", "dask", "serial"),
+    p.add_argument("--executor", default="serial", choices=EXECUTORS,
                    help="how the runs are spread, as in miso-cpp run (default serial: runs in order, in this "
                         "process; 'auto' or 'process' with --workers runs them in parallel)")
     p.add_argument("--workers", type=int, default=None, help="parallel runs (default: all cores)")

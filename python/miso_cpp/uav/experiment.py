@@ -31,7 +31,7 @@ import numpy as np
 from scipy.optimize import OptimizeResult
 
 from ..experiments import stats
-from ..experiments.grid import Task, make_grid, make_problem, run_seed
+from ..experiments.grid import BASE_SEED, PAPER_BUDGET, Task, make_grid, make_problem, run_seed
 from ..experiments.runner import run_grid, run_task
 from ..experiments.store import ResultStore
 from ..optimize import _initial_points
@@ -84,7 +84,7 @@ class Table17:
     config: Dict[str, Any]
     seeds: List[int]
     results: Dict[str, MethodResult] = field(default_factory=dict)
-    reference: Optional[str] = "MISO"
+    reference: Optional[str] = registry.REFERENCE
     alpha: float = 0.05
 
     @property
@@ -151,7 +151,7 @@ def runs_csv_row(method: str, run: int, seed: int, best: float, nfev: int, init_
     return [method, run, seed, repr(float(best)), int(nfev), int(init_nfev), f"{seconds:.4f}"] + [repr(float(v)) for v in x]
 
 
-def summarize(results: Dict[str, MethodResult], reference: Optional[str] = "MISO", alpha: float = 0.05) -> List[Dict[str, Any]]:
+def summarize(results: Dict[str, MethodResult], reference: Optional[str] = registry.REFERENCE, alpha: float = 0.05) -> List[Dict[str, Any]]:
     """Table 17's columns for each algorithm (see the module docstring for the definitions)."""
     import pandas as pd
 
@@ -229,14 +229,14 @@ def _complete(res: Any, max_iter: int) -> Any:
 def run_table17(
     methods: Optional[Sequence[str]] = None,
     *,
-    runs: int = 30,
-    iters: int = 500,
-    pop: int = 30,
-    seed: int = 2024,
+    runs: int = PAPER_BUDGET["runs"],
+    iters: int = PAPER_BUDGET["max_iter"],
+    pop: int = PAPER_BUDGET["pop_size"],
+    seed: int = BASE_SEED,
     init: str = "feasible",
     scenario: Optional[Scenario | str] = None,
     infeasible: Optional[str] = None,
-    reference: Optional[str] = "MISO",
+    reference: Optional[str] = registry.REFERENCE,
     minimize: Optional[Callable[..., Any]] = None,
     progress: Optional[Callable[[str], None]] = None,
     on_run: Optional[Callable[[List[Any]], None]] = None,

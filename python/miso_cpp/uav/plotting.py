@@ -9,6 +9,7 @@ from typing import Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
 
+from ..registry import REFERENCE
 from .model import PathProblem
 from .scenario import Scenario
 
@@ -32,11 +33,12 @@ _MARKERS = ("o", "s", "^", "v", "D", "P", "X", "<", ">", "h", "*", "p", "d", "H"
 
 
 def path_styles(names: Sequence[str]) -> Dict[str, dict]:
-    """A distinct colour / line style / marker per algorithm; MISO is always the thick red line."""
+    """A distinct colour / line style / marker per algorithm; the reference method (MISO) is always the thick
+    red line."""
     styles = {}
     k = 0
     for name in names:
-        if name == "MISO":
+        if name == REFERENCE:
             styles[name] = dict(color="#d62728", linestyle="-", linewidth=3.0, marker="o", zorder=10)
         else:
             styles[name] = dict(color=_COLORS[k % len(_COLORS)], linestyle=_DASHES[k % 4], linewidth=1.6,
