@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AskTell', 'CecProblem', 'EngineeringProblem', 'Problem', 'callable_problem', 'cec2017', 'cec2017_available', 'cec2022', 'cec2022_available', 'classic_names', 'classic_problem', 'constraint_handling_names', 'engineering_problem_names', 'engineering_variants', 'make_engineering', 'methods', 'run', 'run_defaults']
+__all__: list[str] = ['AskTell', 'CecProblem', 'EngineeringProblem', 'Problem', 'callable_problem', 'cec2017', 'cec2017_available', 'cec2022', 'cec2022_available', 'check_bounds', 'classic_names', 'classic_problem', 'constraint_handling_names', 'engineering_problem_names', 'engineering_variants', 'make_engineering', 'methods', 'run', 'run_defaults']
 class Problem:
     """
     A box-bounded problem implemented in C++ (or a wrapped callable).
@@ -184,6 +184,10 @@ def cec2022(func: typing.SupportsInt | typing.SupportsIndex, dim: typing.Support
 def cec2022_available() -> list[tuple[int, int]]:
     """
     (func, dim) pairs with official CEC2022 data.
+    """
+def check_bounds(lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+    """
+    the library's bounds check (ValueError naming the first bad bound), with Python's number format
     """
 def classic_names() -> list[str]:
     ...
