@@ -57,7 +57,11 @@ def _with_groups(df: Any) -> Any:
     # Engineering/UAV dims come from the run; CEC/classic from the key.
     df["group"] = [infos[p].group for p in df["problem"]]
     df["order"] = [infos[p].func_index for p in df["problem"]]
-    return df
+    # Groups in suite and dimension order (D = 30 before D = 100), whatever order the runs were stored in.
+    rank = {k: (i.suite, i.dim if isinstance(i.dim, int) else 0) for k, i in infos.items()}
+    keys = sorted(set(rank.values()))
+    df["_group_order"] = [keys.index(rank[p]) for p in df["problem"]]
+    return df.sort_values("_group_order", kind="stable").drop(columns="_group_order")
 
 
 def _algorithm_order(df: Any, order: Sequence[str] | None) -> list[str]:
