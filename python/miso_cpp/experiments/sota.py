@@ -113,7 +113,7 @@ def sota_blocks(quick: bool) -> list[SotaBlock]:
     return [SotaBlock(p, s, d) for p in protocols for s, d in suites]
 
 
-def parse_blocks(text: str, quick: bool = False) -> list[SotaBlock]:
+def parse_blocks(text: str) -> list[SotaBlock]:
     """Blocks named as their directories, comma-separated: ``competition/cec2017_d10,equal/cec2022_d20``.
 
     A name may leave out the suite and dimension (``competition``: every block of that protocol in the

@@ -60,7 +60,8 @@ def _with_groups(df: Any) -> Any:
     # Groups in suite and dimension order (D = 30 before D = 100), whatever order the runs were stored in.
     rank = {k: (i.suite, i.dim if isinstance(i.dim, int) else 0) for k, i in infos.items()}
     keys = sorted(set(rank.values()))
-    df["_group_order"] = [keys.index(rank[p]) for p in df["problem"]]
+    position = {k: keys.index(r) for k, r in rank.items()}
+    df["_group_order"] = df["problem"].map(position)
     return df.sort_values("_group_order", kind="stable").drop(columns="_group_order")
 
 
