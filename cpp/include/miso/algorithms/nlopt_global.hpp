@@ -312,11 +312,12 @@ protected:
             for (; k < m; ++k) evaluate_into(ctx, k, ctx.init.col(k));
         }
         const double penalty = ctx.ev.options().penalty;
+        // The scalar NLopt minimises: f, or f + penalty * v for a point Deb's rules leave infeasible.
+        const auto minimised = [penalty](const Fitness& fit) { return fit.v > 0.0 ? fit.f + penalty * fit.v : fit.f; };
         try {
             if (ctx.ev.problem().thread_safe()) {
                 const detail::NloptWorker::Evaluate evaluate = [&](const Vec& x) {
-                    const Fitness fit = evaluate_into(ctx, k++, x);
-                    return fit.v > 0.0 ? fit.f + penalty * fit.v : fit.f;
+                    return minimised(evaluate_into(ctx, k++, x));
                 };
                 bool fresh = false;
                 while (k < ctx.N) {
@@ -338,8 +339,7 @@ protected:
                         start(ctx);
                         if (!m_worker->next_point(x)) throw_returned_without_a_point();
                     }
-                    const Fitness fit = evaluate_into(ctx, k, x);
-                    m_worker->answer(fit.v > 0.0 ? fit.f + penalty * fit.v : fit.f);
+                    m_worker->answer(minimised(evaluate_into(ctx, k, x)));
                 }
             }
         } catch (...) {
