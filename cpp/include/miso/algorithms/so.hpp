@@ -20,6 +20,7 @@
 
 #include "miso/core/optimizer.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -93,6 +94,7 @@ public:
     Fitness fbest_m, fbest_f;
     std::vector<char> moved;  ///< which columns of Xnew hold a candidate this iteration
     Vec ability;              ///< scratch: A of Eq. (7) for each partner
+    std::vector<char> ability_known;  ///< scratch: which entries of `ability` this snake has computed
 
     void init(Context& ctx, const Mat& X, const std::vector<Fitness>& fit) {
         N = ctx.N;
@@ -194,16 +196,21 @@ private:
         const Vec& ub = ctx.ub;
         const bool own_bounds = p.exploration_bounds == SOParams::ExplorationBounds::per_dimension;
         ability.resize(count);
+        ability_known.resize(static_cast<std::size_t>(count));
         for (Index i = first; i < first + count; ++i) {
             const double df = df_draw();
             const double fi = fit[static_cast<std::size_t>(i)].f;
-            // Eq. (7) for every possible partner r, once per snake instead of once per dimension.
-            for (Index r = 0; r < count; ++r)
-                ability[r] = std::exp(-fit[static_cast<std::size_t>(first + r)].f / (fi + matlab_eps));
+            // Eq. (7) once per (snake, partner), for the partners actually drawn: at most
+            // min(D, count) exps per snake instead of count (count >> D at large N).
+            std::fill(ability_known.begin(), ability_known.end(), char(0));
             for (Index j = 0; j < ctx.D; ++j) {
                 const Index k = rng.randint(count);
                 const Index r = first + k;
                 const double s = rng.sign();
+                if (!ability_known[static_cast<std::size_t>(k)]) {
+                    ability[k] = std::exp(-fit[static_cast<std::size_t>(r)].f / (fi + matlab_eps));  // Eq. (7)
+                    ability_known[static_cast<std::size_t>(k)] = 1;
+                }
                 const double A = ability[k];
                 const double u = rng.uniform();
                 const Index jb = own_bounds ? j : 0;
