@@ -151,10 +151,28 @@ public:
         return m_p.levy_s * u * m_sigma / std::pow(std::abs(v), 1.0 / m_p.levy_beta);  // Eq. (22), literal
     }
 
+    /// m_step = RL = levy_weight · Levy(D), Eq. (21): the same draws, in the same order, as D calls
+    /// of levy_step, but all of a vector's normals are drawn before any step is formed.
+    void levy_vector(Rng& rng) {
+        const Index D = m_step.size();
+        if (m_p.levy_generator != Params::LevyGenerator::mantegna) {
+            for (Index j = 0; j < D; ++j) m_step[j] = m_p.levy_weight * levy_step(rng);
+            return;
+        }
+        for (Index j = 0; j < D; ++j) {
+            m_levy_u[j] = rng.normal() * m_sigma;  // Eq. (22): u ~ N(0, σ²), then v ~ N(0, 1)
+            m_levy_v[j] = rng.normal();
+        }
+        for (Index j = 0; j < D; ++j)
+            m_step[j] = m_p.levy_weight * (m_p.levy_s * Rng::mantegna_step(m_levy_u[j], m_levy_v[j], m_p.levy_beta));
+    }
+
 protected:
     void initialize(Context& ctx) override {
         m_sigma = Rng::mantegna_sigma(m_p.levy_beta);  // Eq. (23)
         m_step.resize(ctx.D);
+        m_levy_u.resize(ctx.D);
+        m_levy_v.resize(ctx.D);
         evaluated_random_population(ctx, m_X, m_fit);  // Eq. (1)
         m_s.init(ctx, m_X, m_fit);
     }
@@ -191,7 +209,7 @@ protected:
             if (levy) {
                 for (Index i = 0; i < m_s.Nm; ++i) {
                     if (!everyone && i != lead_m) continue;
-                    for (Index j = 0; j < ctx.D; ++j) m_step[j] = m_p.levy_weight * levy_step(ctx.rng);  // RL, Eq. (21)
+                    levy_vector(ctx.rng);  // RL, Eq. (21)
                     // Eq. (19): X_food + CF·(RL ⊙ (RL ⊙ X_food − X_i)), the same RL in both factors.
                     m_s.Xnew.col(i) = m_s.food + cf * (m_step.array() * (m_step.array() * m_s.food.array() -
                                                                          m_X.col(i).array())).matrix();
@@ -217,6 +235,7 @@ private:
     Variant m_variant;
     detail::SnakeState m_s;
     Vec m_step;
+    Vec m_levy_u, m_levy_v;  ///< scratch: Mantegna's draws of one Levy(D) vector
     double m_sigma = 0.0;
 };
 

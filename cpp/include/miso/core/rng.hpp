@@ -188,6 +188,11 @@ public:
     double mantegna(double beta, double sigma) {
         const double u = normal() * sigma;
         const double v = normal();
+        return mantegna_step(u, v, beta);
+    }
+    /// Mantegna's step from its two draws: u (already times σ) / |v|^(1/β). Hot loops draw a whole
+    /// vector of (u, v) first and call this afterwards, so that its arithmetic chains overlap.
+    static double mantegna_step(double u, double v, double beta) {
         // β = 1.5 (every use in the paper): |v|^(-2/3) = (v²)^(-1/3) without a library call. v = 0
         // (probability 2^-53 per draw) keeps the division, whose ±inf the Evaluator clips.
         if (beta == 1.5 && v != 0.0) return u * detail::inverse_cbrt(v * v);
