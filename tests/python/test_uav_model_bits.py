@@ -1,0 +1,209 @@
+"""The UAV model's numbers are pinned to the last bit: costs and terms of fixed populations under every
+scenario option, at several batch sizes and through cost/terms/initial_population, against a golden
+file of hex floats (data/uav_model_bits.json).
+
+Why bits and not a tolerance: the committed reproduction tables were computed with these bits, and
+under the death penalty a path on a constraint boundary turns one last-bit change into 1e33.  A faster
+model is only acceptable if it gives the same IEEE results.
+
+The golden file was written by ``python test_uav_model_bits.py --write`` (``write_golden`` below) with
+the model of commit e3f4578, before its evaluation was optimised; do not rewrite it unless the model
+is meant to change (and then the reproduction tables must be redone as well).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from miso_cpp.uav import PathProblem, paper_scenario
+
+GOLDEN = Path(__file__).resolve().parent / "data" / "uav_model_bits.json"
+BATCH_SIZES = (1, 2, 7, 30, 64)
+N_ROWS = 64
+N_SINGLE = 7  # rows also costed one by one through cost(v) and terms(v)
+
+_MANY_PEAKS = (
+    (60.0, 60.0, 50.0, 20.0, 20.0),
+    (100.0, 100.0, 60.0, 35.0, 25.0),
+    (180.0, 160.0, 80.0, 20.0, 30.0),
+    (50.0, 140.0, 70.0, 20.0),
+    (150.0, 45.0, 65.0, 15.0, 15.0),
+    (110.0, 150.0, -4.0, 19.0, 9.0),
+    (170.0, 120.0, 50.0, 15.0, 15.0),
+    (20.0, 90.0, 40.0, 11.0, 17.0),
+    (130.0, 10.0, 30.0, 25.0, 12.0),
+)
+_MANY_THREATS = ((50.0, 140.0, 30.0), (120.0, 60.0, 18.0), (160.0, 150.0, 12.5))
+
+#: name -> (scenario changes, check_bounds); together they take every option of the model.
+CASES = {
+    "paper": ({}, True),
+    "graded": ({"infeasible": "graded"}, True),
+    "sqrt_sum_sq": ({"height_term": "sqrt_sum_sq"}, True),
+    "path_smoothness": ({"smoothness_points": "path"}, True),
+    "xy": ({"terrain_args": "xy"}, True),
+    "many_death": ({"n_nodes": 3, "peaks": _MANY_PEAKS, "threats": _MANY_THREATS, "peak_base": 1.5,
+                    "surface_coefficients": (1.0, 0.5, 2.0, 0.3, 1.5, 0.7, 1.0), "n_samples": 57,
+                    "end": (200.0, 200.0, 40.0)}, True),
+    "many_graded_xy": ({"n_nodes": 3, "peaks": _MANY_PEAKS, "threats": _MANY_THREATS,
+                        "infeasible": "graded", "terrain_args": "xy", "height_term": "sqrt_sum_sq",
+                        "smoothness_points": "path", "n_samples": 31, "phi": 1.0,
+                        "weights": (0.5, 0.3, 0.2), "end": (200.0, 200.0, 40.0)}, False),
+    "one_node_unbounded": ({"n_nodes": 1, "graded_weight": 7.0, "infeasible": "graded"}, False),
+}
+
+
+def _problem(case: str) -> PathProblem:
+    changes, check_bounds = CASES[case]
+    return PathProblem(paper_scenario(name=case, **changes), check_bounds=check_bounds)
+
+
+def _hex(a) -> str:
+    """The float64 values of a, flattened, as space-separated float.hex strings."""
+    return " ".join(float(x).hex() for x in np.asarray(a, dtype=float).ravel())
+
+
+def _unhex(text: str, shape=None) -> np.ndarray:
+    a = np.array([float.fromhex(s) for s in text.split()])
+    return a.reshape(shape) if shape is not None else a
+
+
+def _rows(text: str, rows: slice) -> str:
+    return " ".join(text.split()[rows])
+
+
+def _population(p: PathProblem, seed: int) -> np.ndarray:
+    """N_ROWS rows: feasible starts, uniform draws, the bound corners (and, without bound checks,
+    points outside the bounds), shuffled so that every prefix mixes them."""
+    rng = np.random.default_rng(seed)
+    lo, hi = p.lower, p.upper
+    rows = [p.initial_population(rng, 28), lo + (hi - lo) * rng.random((28, p.dim)),
+            np.array([lo, hi, (lo + hi) / 2])]
+    if p.check_bounds:
+        rows.append(lo + (hi - lo) * rng.random((N_ROWS - 59, p.dim)))
+    else:
+        rows.append(lo - 0.5 * (hi - lo) + 2.0 * (hi - lo) * rng.random((N_ROWS - 59, p.dim)))
+    V = np.concatenate(rows)
+    return V[rng.permutation(N_ROWS)]
+
+
+def _terms_hex(t: dict) -> dict:
+    return {k: ("".join("1" if x else "0" for x in a) if k == "feasible" else _hex(a)) for k, a in t.items()}
+
+
+def _path_digest(a: np.ndarray) -> str:
+    return hashlib.sha256(np.ascontiguousarray(a, dtype="<f8").tobytes()).hexdigest()
+
+
+def _record(case: str, seed: int) -> dict:
+    p = _problem(case)
+    V = _population(p, seed)
+    full = p.terms_batch(V)
+    for k in BATCH_SIZES:  # the model must already give every row the same bits at any batch size
+        part = p.terms_batch(V[:k])
+        for key, a in part.items():
+            assert np.array_equal(a, full[key][:k]), (case, k, key)
+    for i, v in enumerate(V[:N_SINGLE]):  # and a one-point call the bits of its row in a batch
+        assert p.cost(v) == full["cost"][i], (case, i)
+        for key, x in p.terms(v).items():
+            assert x == full[key][i], (case, i, key)
+    ip_rng = np.random.default_rng(seed + 1)
+    init = p.initial_population(ip_rng, 5)
+    return {
+        "population": _hex(V),
+        "terms": _terms_hex(full),
+        "single_cost": _hex([p.cost(v) for v in V[:N_SINGLE]]),
+        "control_points_sha256": [_path_digest(p.control_points(v)) for v in V[:3]],
+        "path_sha256": [_path_digest(p.path(v)) for v in V[:3]],
+        "initial_population": _hex(init),
+        "initial_population_tested": p.last_init_evaluations,
+        "initial_population_seed": seed + 1,
+    }
+
+
+def write_golden() -> None:
+    cases = {case: _record(case, 1000 + i) for i, case in enumerate(CASES)}
+    doc = {
+        "about": "UAV model bits: see tests/python/test_uav_model_bits.py (written by its write_golden; "
+                 "floats are float.hex strings, path and control points as SHA-256 of little-endian float64)",
+        "numpy": np.__version__,
+        "cases": cases,
+    }
+    GOLDEN.write_text(json.dumps(doc, indent=1) + "\n")
+
+
+@pytest.fixture(scope="module")
+def golden():
+    return json.loads(GOLDEN.read_text())["cases"]
+
+
+def _assert_terms_equal(got: dict, want: dict, rows: slice, what: str) -> None:
+    assert set(got) == set(want), what
+    for key, a in got.items():
+        if key == "feasible":
+            assert "".join("1" if x else "0" for x in a) == want[key][rows], (what, key)
+        else:
+            assert _hex(a) == _rows(want[key], rows), (what, key)
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_batches_of_every_size_give_the_golden_bits(golden, case):
+    g = golden[case]
+    p = _problem(case)
+    V = _unhex(g["population"], (N_ROWS, p.dim))
+    for k in BATCH_SIZES:
+        _assert_terms_equal(p.terms_batch(V[:k]), g["terms"], slice(0, k), f"{case} terms_batch n={k}")
+        want = _rows(g["terms"]["cost"], slice(0, k))
+        assert _hex(p.evaluate_batch(V[:k])) == want, f"{case} evaluate_batch n={k}"
+        # the same rows handed over as a Fortran-ordered copy and as nested lists
+        assert _hex(p.evaluate_batch(np.asfortranarray(V[:k]))) == want, case
+        assert _hex(p.evaluate_batch(V[:k].tolist())) == want, case
+    wide = np.zeros((N_ROWS, 2 * p.dim))
+    wide[:, ::2] = V
+    assert _hex(p.evaluate_batch(wide[:, ::2])) == g["terms"]["cost"], f"{case} strided view"
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_one_point_calls_give_the_golden_bits(golden, case):
+    g = golden[case]
+    p = _problem(case)
+    V = _unhex(g["population"], (N_ROWS, p.dim))
+    assert _hex([p.cost(v) for v in V[:N_SINGLE]]) == g["single_cost"]
+    assert _hex([p(list(v)) for v in V[:N_SINGLE]]) == g["single_cost"]
+    for i, v in enumerate(V[:N_SINGLE]):
+        t = p.terms(v)
+        assert isinstance(t["feasible"], bool)
+        assert all(type(x) is float for k, x in t.items() if k != "feasible")
+        _assert_terms_equal({k: [x] for k, x in t.items()}, g["terms"], slice(i, i + 1), f"{case} terms row {i}")
+    assert [_path_digest(p.control_points(v)) for v in V[:3]] == g["control_points_sha256"]
+    assert [_path_digest(p.path(v)) for v in V[:3]] == g["path_sha256"]
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_initial_population_gives_the_golden_bits(golden, case):
+    g = golden[case]
+    p = _problem(case)
+    init = p.initial_population(np.random.default_rng(g["initial_population_seed"]), 5)
+    assert _hex(init) == g["initial_population"]
+    assert p.last_init_evaluations == g["initial_population_tested"]
+    assert p.n_init_evaluations == g["initial_population_tested"]
+
+
+def test_evaluation_counts_are_kept(golden):
+    p = _problem("paper")
+    V = _unhex(golden["paper"]["population"], (N_ROWS, p.dim))
+    p.evaluate_batch(V[:30])
+    p.cost(V[0])
+    p.terms(V[1])
+    p.terms_batch(V[:7])
+    assert p.n_evaluations == 30 + 1 + 1 + 7
+
+
+if __name__ == "__main__" and sys.argv[1:] == ["--write"]:
+    write_golden()
