@@ -17,7 +17,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from .scenario import Scenario, paper_scenario
-from .terrain import terrain_height
+from .terrain import FixedXTerrain, terrain_height
 
 __all__ = ["PathProblem", "paper_problem", "terrain_height", "spline_basis", "PAPER_BEST_COST"]
 
@@ -70,6 +70,18 @@ class PathProblem:
         self._path_dx = np.diff(self._path_x)
         self._threats = np.array(sc.threats, dtype=float).reshape(-1, 3)
         self._cos_phi = math.cos(sc.phi)
+        # Everything below depends on the scenario only; _terms reuses it for every population.
+        self._basis_rows = [row for row in self._basis_T]  # (g,) each, the spline weights of knot k
+        self._path_dx_sq = self._path_dx * self._path_dx
+        # the ground is evaluated at the node X and the path's X samples in one call
+        self._ground = FixedXTerrain(sc, np.concatenate((self.node_x, self._path_x)))
+        knot_dx = np.diff(self._knot_x)
+        self._knot_dx_dot = knot_dx[:-1] * knot_dx[1:]
+        self._knot_dx_sq = knot_dx * knot_dx
+        self._path_dx_dot = self._path_dx[:-1] * self._path_dx[1:]
+        self._threat_dx_sq = [((self._path_x - tx) ** 2, ty, r) for tx, ty, r in self._threats]
+        self._lower_row = np.ascontiguousarray(self.lower)
+        self._upper_row = np.ascontiguousarray(self.upper)
         self.n_evaluations = 0
         self.n_init_evaluations = 0
 
@@ -97,12 +109,21 @@ class PathProblem:
 
     # -- input checking ---------------------------------------------------------------------------
     def _as_population(self, V: Any, what: str) -> np.ndarray:
-        try:
-            V = np.asarray(V, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"{what}: expected numbers, got {type(V).__name__}") from exc
+        if type(V) is not np.ndarray or V.dtype != np.float64:
+            try:
+                V = np.asarray(V, dtype=float)
+            except (TypeError, ValueError) as exc:
+                raise ValueError(f"{what}: expected numbers, got {type(V).__name__}") from exc
         if V.ndim != 2 or V.shape[1] != self.dim:
             raise ValueError(f"{what}: expected shape (n, {self.dim}), got {V.shape}")
+        # The common case in few operations: inside the (finite) bounds means finite too.
+        if self.check_bounds:
+            inside = V >= self.lower
+            inside &= V <= self.upper
+            if inside.all():
+                return V
+        elif np.isfinite(V).all():
+            return V
         bad = ~np.isfinite(V)
         if bad.any():
             i, j = np.argwhere(bad)[0]
@@ -131,94 +152,156 @@ class PathProblem:
         return f"x[{j}] (y_{j + 1})" if j < n else f"x[{j}] (dz_{j - n + 1})"
 
     # -- geometry ---------------------------------------------------------------------------------
-    def _control(self, V: np.ndarray):
-        """Control-point Y and Z (n, K) for a checked population."""
+    def _geometry(self, V: np.ndarray):
+        """For a checked population: control-point Y and Z (n, K), path Y and Z (n, g) and the
+        ground (n, N + g) under the nodes (first N columns) and under the path samples."""
         sc = self.scenario
         n, N = V.shape[0], self.n_nodes
         y_nodes = V[:, :N]
-        z_nodes = V[:, N:] + terrain_height(sc, self.node_x[None, :], y_nodes)
         cy = np.empty((n, N + 2))
-        cz = np.empty((n, N + 2))
         cy[:, 0], cy[:, -1], cy[:, 1:-1] = sc.start[1], sc.end[1], y_nodes
-        cz[:, 0], cz[:, -1], cz[:, 1:-1] = sc.start[2], sc.end[2], z_nodes
-        return cy, cz
+        # the Y where the ground is needed: the nodes', then the path's (written by the spline)
+        ys = np.empty((n, N + sc.n_samples))
+        ys[:, :N] = y_nodes
+        Y = self._spline(cy, out=ys[:, N:])
+        ground = self._ground(ys)
+        cz = np.empty((n, N + 2))
+        cz[:, 0], cz[:, -1] = sc.start[2], sc.end[2]
+        np.add(V[:, N:], ground[:, :N], out=cz[:, 1:-1])  # node altitude = clearance + ground
+        Z = self._spline(cz)
+        return cy, cz, Y, Z, ground
 
     def control_points(self, v: Any) -> np.ndarray:
         """(K, 3) control points: start, the N nodes, end."""
-        cy, cz = self._control(self._as_vector(v)[None, :])
+        cy, cz, _, _, _ = self._geometry(self._as_vector(v)[None, :])
         return np.column_stack([self._knot_x, cy[0], cz[0]])
 
     def path(self, v: Any) -> np.ndarray:
         """(n_samples, 3) sampled spline path."""
-        cy, cz = self._control(self._as_vector(v)[None, :])
-        return np.column_stack([self._path_x, self._spline(cy)[0], self._spline(cz)[0]])
+        _, _, Y, Z, _ = self._geometry(self._as_vector(v)[None, :])
+        return np.column_stack([self._path_x, Y[0], Z[0]])
 
     def ground(self, X: Any, Y: Any) -> np.ndarray:
         """Terrain height at world (X, Y)."""
         return terrain_height(self.scenario, X, Y)
 
-    def _spline(self, c: np.ndarray) -> np.ndarray:
+    def _spline(self, c: np.ndarray, out: Optional[np.ndarray] = None) -> np.ndarray:
         """(n, g) spline samples of the (n, K) knot values c: c @ basis_T, summed over the knots in a
         fixed order. A BLAS product's rounding depends on how many rows it gets, so a path on a
         constraint boundary could be feasible in one population and not in another (the death
         penalty turns that last bit into 1e33); this way every row's value is the same in a batch
         of any size and in cost(v)."""
-        out = c[:, :1] * self._basis_T[0]
-        for k in range(1, c.shape[1]):
-            out += c[:, k : k + 1] * self._basis_T[k]
+        rows = self._basis_rows
+        out = np.multiply(c[:, :1], rows[0], out=out)
+        if len(rows) > 1:
+            t = np.empty(out.shape)
+            for k in range(1, len(rows)):
+                np.multiply(c[:, k : k + 1], rows[k], out=t)
+                np.add(out, t, out=out)
         return out
 
     # -- cost ---------------------------------------------------------------------------------------
-    def _terms(self, V: np.ndarray) -> Dict[str, np.ndarray]:
+    def _terms(self, V: np.ndarray, want: str = "terms") -> Any:
+        """The terms dict of a checked population (``want="terms"``), or only its costs
+        (``"cost"``) or only its feasibility (``"feasible"``), each skipping what it does not need.
+
+        Every value is computed elementwise with the operations of Eqs. (32)-(37) in a fixed order,
+        and every sum runs over a fresh C-ordered (n, ...) array, so a row gets the same bits in a
+        population of any size (tests/python/test_uav_model_bits.py pins them)."""
         sc = self.scenario
-        cy, cz = self._control(V)
-        Y = self._spline(cy)  # (n, g)
-        Z = self._spline(cz)
-        X = self._path_x  # (g,)
-
-        # Eq. (34): polyline length over the samples.
-        dY = np.diff(Y, axis=1)
-        dZ = np.diff(Z, axis=1)
-        length = np.sqrt(self._path_dx * self._path_dx + dY * dY + dZ * dZ).sum(axis=1)
-
-        # Eq. (35): spread of the altitude around its mean.
-        dev = Z - Z.mean(axis=1, keepdims=True)
-        if sc.height_term == "sum_abs":
-            height = np.abs(dev).sum(axis=1)  # the reference's sum(((Z-mean(Z)).^2).^0.5)
-        else:
-            height = np.sqrt((dev * dev).sum(axis=1))  # as printed in Eq. (35)
-
-        # Eq. (36): sum over consecutive segments of cos(phi) - cos(turning angle).
-        if sc.smoothness_points == "control":
-            sx = np.broadcast_to(np.diff(self._knot_x), (V.shape[0], self.n_nodes + 1))
-            sy, sz = np.diff(cy, axis=1), np.diff(cz, axis=1)
-        else:
-            sx = np.broadcast_to(self._path_dx, dY.shape)
-            sy, sz = dY, dZ
-        dot = sx[:, :-1] * sx[:, 1:] + sy[:, :-1] * sy[:, 1:] + sz[:, :-1] * sz[:, 1:]
-        norm = np.sqrt(sx * sx + sy * sy + sz * sz)
-        smooth = (self._cos_phi - dot / (norm[:, :-1] * norm[:, 1:])).sum(axis=1)
+        n, N = V.shape[0], self.n_nodes
+        death = sc.infeasible == "death"
+        need_feasible = want != "cost" or death
+        need_violation = want == "terms" or (want == "cost" and not death)
+        cy, cz, Y, Z, ground = self._geometry(V)
 
         # Eq. (37): the path must stay on or above the ground and outside every threat cylinder.
-        above = Z - terrain_height(sc, X[None, :], Y)
-        clearance = above.min(axis=1)
-        penetration = np.maximum(-above, 0.0).sum(axis=1)
-        n = V.shape[0]
+        above = np.subtract(Z, ground[:, N:])
+        if need_feasible:
+            clearance = np.minimum.reduce(above, axis=1)
+        if need_violation:
+            np.negative(above, out=above)
+            np.maximum(above, 0.0, out=above)
+            penetration = np.add.reduce(above, axis=1)
         threat_margin = np.full(n, np.inf)
         intrusion = np.zeros(n)
-        for tx, ty, r in self._threats:
-            gap = np.sqrt((X - tx) ** 2 + (Y - ty) ** 2) - r
-            threat_margin = np.minimum(threat_margin, gap.min(axis=1))
-            intrusion = intrusion + np.maximum(-gap, 0.0).sum(axis=1)
-        feasible = (clearance >= 0.0) & (threat_margin >= 0.0)
+        if self._threat_dx_sq:
+            gap = np.empty(Z.shape)
+        for dx_sq, ty, r in self._threat_dx_sq:
+            # sqrt((X - tx) ** 2 + (Y - ty) ** 2) - r
+            np.subtract(Y, ty, out=gap)
+            np.multiply(gap, gap, out=gap)
+            np.add(dx_sq, gap, out=gap)
+            np.sqrt(gap, out=gap)
+            np.subtract(gap, r, out=gap)
+            if need_feasible:
+                threat_margin = np.minimum(threat_margin, np.minimum.reduce(gap, axis=1))
+            if need_violation:
+                np.negative(gap, out=gap)
+                np.maximum(gap, 0.0, out=gap)
+                intrusion = intrusion + np.add.reduce(gap, axis=1)
+        if need_feasible:
+            feasible = (clearance >= 0.0) & (threat_margin >= 0.0)
+            if want == "feasible":
+                return feasible
+
+        # Eq. (34): polyline length over the samples.
+        dY = np.subtract(Y[:, 1:], Y[:, :-1])
+        dZ = np.subtract(Z[:, 1:], Z[:, :-1])
+        seg = np.multiply(dY, dY)
+        np.add(self._path_dx_sq, seg, out=seg)
+        t = np.multiply(dZ, dZ)
+        np.add(seg, t, out=seg)
+        np.sqrt(seg, out=seg)  # the length of each segment
+        length = np.add.reduce(seg, axis=1)
+
+        # Eq. (35): spread of the altitude around its mean.
+        mean = np.add.reduce(Z, axis=1, keepdims=True)
+        np.divide(mean, Z.shape[1], out=mean)
+        dev = np.subtract(Z, mean)
+        if sc.height_term == "sum_abs":
+            np.abs(dev, out=dev)
+            height = np.add.reduce(dev, axis=1)  # the reference's sum(((Z-mean(Z)).^2).^0.5)
+        else:
+            np.multiply(dev, dev, out=dev)
+            height = np.sqrt(np.add.reduce(dev, axis=1))  # as printed in Eq. (35)
+
+        # Eq. (36): sum over consecutive segments of cos(phi) - cos(turning angle), the cosine being
+        # (sx sx' + sy sy' + sz sz') / (|s| |s'|) of consecutive segments s, s'.
+        if sc.smoothness_points == "control":
+            sy = np.subtract(cy[:, 1:], cy[:, :-1])
+            sz = np.subtract(cz[:, 1:], cz[:, :-1])
+            sx_dot, sx_sq = self._knot_dx_dot, self._knot_dx_sq
+            norm = None
+        else:
+            sy, sz = dY, dZ
+            sx_dot = self._path_dx_dot
+            norm = seg  # the same sqrt(sx*sx + sy*sy + sz*sz) as the segment lengths
+        dot = np.multiply(sy[:, :-1], sy[:, 1:])
+        np.add(sx_dot, dot, out=dot)
+        t = np.multiply(sz[:, :-1], sz[:, 1:])
+        np.add(dot, t, out=dot)
+        if norm is None:
+            norm = np.multiply(sy, sy)
+            np.add(sx_sq, norm, out=norm)
+            t = np.multiply(sz, sz)
+            np.add(norm, t, out=norm)
+            np.sqrt(norm, out=norm)
+        den = np.multiply(norm[:, :-1], norm[:, 1:])
+        np.divide(dot, den, out=dot)
+        np.subtract(self._cos_phi, dot, out=dot)
+        smooth = np.add.reduce(dot, axis=1)
 
         w1, w2, w3 = sc.weights
         unpenalised = w1 * length + w2 * height + w3 * smooth  # Eq. (32)
-        violation = penetration + intrusion
-        if sc.infeasible == "death":
+        if need_violation:
+            violation = penetration + intrusion
+        if death:
             cost = np.where(feasible, unpenalised, sc.death_penalty)
         else:
             cost = unpenalised + sc.graded_weight * violation
+        if want == "cost":
+            return cost
         return {
             "cost": cost,
             "unpenalised_cost": unpenalised,
@@ -237,13 +320,13 @@ class PathProblem:
         """Costs (n,) of an (n, dim) population, one row per decision vector."""
         V = self._as_population(V, "population")
         self.n_evaluations += V.shape[0]
-        return self._terms(V)["cost"]
+        return self._terms(V, "cost")
 
     def cost(self, v: Any) -> float:
         """Cost of one decision vector (Eq. (32), with the scenario's infeasibility handling)."""
         v = self._as_vector(v)
         self.n_evaluations += 1
-        return float(self._terms(v[None, :])["cost"][0])
+        return float(self._terms(v[None, :], "cost")[0])
 
     __call__ = cost
 
@@ -292,7 +375,7 @@ class PathProblem:
                 )
             k = min(n - found, limit - tested)
             cand = self.lower + (self.upper - self.lower) * rng.random((k, self.dim))
-            ok = self._terms(cand)["feasible"]
+            ok = self._terms(cand, "feasible")
             tested += k
             chosen.append(cand[ok])
             found += int(ok.sum())
