@@ -22,6 +22,7 @@ import numpy as np
 import pytest
 
 from miso_cpp.uav import PathProblem, paper_scenario
+from miso_cpp.uav.terrain import FixedXTerrain, terrain_height
 
 GOLDEN = Path(__file__).resolve().parent / "data" / "uav_model_bits.json"
 BATCH_SIZES = (1, 2, 7, 30, 64)
@@ -167,6 +168,33 @@ def test_batches_of_every_size_give_the_golden_bits(golden, case):
     wide = np.zeros((N_ROWS, 2 * p.dim))
     wide[:, ::2] = V
     assert _hex(p.evaluate_batch(wide[:, ::2])) == g["terms"]["cost"], f"{case} strided view"
+
+
+@pytest.mark.parametrize("case", ["paper", "many_death", "many_graded_xy"])
+def test_a_large_population_gives_the_golden_bits(golden, case):
+    # so many rows that the terrain takes its peaks one at a time instead of in one block
+    g = golden[case]
+    p = _problem(case)
+    V = _unhex(g["population"], (N_ROWS, p.dim))
+    reps = FixedXTerrain.BLOCK_ELEMENTS // (N_ROWS * (p.n_nodes + p.scenario.n_samples)) + 1
+    got = p.terms_batch(np.tile(V, (reps, 1)))
+    for key, a in got.items():
+        rows = a.reshape(reps, N_ROWS)
+        assert all(np.array_equal(r, rows[0]) for r in rows), key
+    _assert_terms_equal({k: a[:N_ROWS] for k, a in got.items()}, g["terms"], slice(None), f"{case} n={reps * N_ROWS}")
+
+
+@pytest.mark.parametrize("terrain_args", ["yx", "xy"])
+def test_fixed_x_terrain_has_the_bits_of_terrain_height(terrain_args):
+    changes, _ = CASES["many_death"]
+    sc = paper_scenario(**dict(changes, terrain_args=terrain_args))
+    rng = np.random.default_rng(11)
+    X = rng.uniform(-50.0, 250.0, 37)
+    for n in (1, 5, 400):  # 400 rows: more than one block of peaks
+        Y = rng.uniform(-50.0, 250.0, (n, X.size))
+        want = terrain_height(sc, X[None, :], Y)
+        got = FixedXTerrain(sc, X)(Y)
+        assert got.shape == want.shape and _hex(got) == _hex(want)
 
 
 @pytest.mark.parametrize("case", list(CASES))

@@ -80,8 +80,6 @@ class PathProblem:
         self._knot_dx_sq = knot_dx * knot_dx
         self._path_dx_dot = self._path_dx[:-1] * self._path_dx[1:]
         self._threat_dx_sq = [((self._path_x - tx) ** 2, ty, r) for tx, ty, r in self._threats]
-        self._lower_row = np.ascontiguousarray(self.lower)
-        self._upper_row = np.ascontiguousarray(self.upper)
         self.n_evaluations = 0
         self.n_init_evaluations = 0
 

@@ -44,7 +44,6 @@ class FixedXTerrain:
 
     def __init__(self, scenario: Any, X: np.ndarray) -> None:
         x = np.array(X, dtype=float).ravel()
-        self.size = x.size
         self._yx = scenario.terrain_args == "yx"
         a, b, c, d, e, f, g = (float(t) for t in scenario.surface_coefficients)
         self._b, self._c, self._d, self._f = b, c, d, f
