@@ -151,32 +151,32 @@ class PathProblem:
 
     # -- geometry ---------------------------------------------------------------------------------
     def _geometry(self, V: np.ndarray):
-        """For a checked population: control-point Y and Z (2, n, K), path Y and Z (n, g) and the
+        """For a checked population: control-point Y and Z (n, K), path Y and Z (n, g) and the
         ground (n, N + g) under the nodes (first N columns) and under the path samples."""
         sc = self.scenario
         n, N = V.shape[0], self.n_nodes
         y_nodes = V[:, :N]
-        control = np.empty((2, n, N + 2))  # Y and Z of the control points, stacked
-        cy, cz = control[0], control[1]
+        cy = np.empty((n, N + 2))
         cy[:, 0], cy[:, -1], cy[:, 1:-1] = sc.start[1], sc.end[1], y_nodes
         # the Y where the ground is needed: the nodes', then the path's (written by the spline)
         ys = np.empty((n, N + sc.n_samples))
         ys[:, :N] = y_nodes
         Y = self._spline(cy, out=ys[:, N:])
         ground = self._ground(ys)
+        cz = np.empty((n, N + 2))
         cz[:, 0], cz[:, -1] = sc.start[2], sc.end[2]
         np.add(V[:, N:], ground[:, :N], out=cz[:, 1:-1])  # node altitude = clearance + ground
         Z = self._spline(cz)
-        return control, Y, Z, ground
+        return cy, cz, Y, Z, ground
 
     def control_points(self, v: Any) -> np.ndarray:
         """(K, 3) control points: start, the N nodes, end."""
-        control, _, _, _ = self._geometry(self._as_vector(v)[None, :])
-        return np.column_stack([self._knot_x, control[0, 0], control[1, 0]])
+        cy, cz, _, _, _ = self._geometry(self._as_vector(v)[None, :])
+        return np.column_stack([self._knot_x, cy[0], cz[0]])
 
     def path(self, v: Any) -> np.ndarray:
         """(n_samples, 3) sampled spline path."""
-        _, Y, Z, _ = self._geometry(self._as_vector(v)[None, :])
+        _, _, Y, Z, _ = self._geometry(self._as_vector(v)[None, :])
         return np.column_stack([self._path_x, Y[0], Z[0]])
 
     def ground(self, X: Any, Y: Any) -> np.ndarray:
@@ -190,16 +190,16 @@ class PathProblem:
         penalty turns that last bit into 1e33); this way every row's value is the same in a batch
         of any size and in cost(v)."""
         K = c.shape[1]
-        n, g = c.shape[0], self._basis_T.shape[1]
-        if K * n * g <= FixedXTerrain.BLOCK_ELEMENTS:
-            # all the products c[:, k] * basis_T[k] in one call, then summed in knot order
-            terms = np.multiply(c.T[:, :, None], self._basis_T[:, None, :])
+        if c.shape[0] == 1:
+            # one path (the common call of the sequential methods): the K products
+            # c[0, k] * basis_T[k] in one call, then summed in knot order
+            terms = np.multiply(c.reshape(K, 1), self._basis_T)
             if out is None:
-                out = terms[0]
-            else:
-                np.copyto(out, terms[0])
-            for k in range(1, K):
-                np.add(out, terms[k], out=out)
+                out = np.empty((1, terms.shape[1]))
+            row = out[0]
+            np.add(terms[0], terms[1], out=row)  # K = n_nodes + 2 >= 3
+            for k in range(2, K):
+                np.add(row, terms[k], out=row)
             return out
         rows = self._basis_rows
         out = np.multiply(c[:, :1], rows[0], out=out)
@@ -222,7 +222,7 @@ class PathProblem:
         death = sc.infeasible == "death"
         need_feasible = want != "cost" or death
         need_violation = want == "terms" or (want == "cost" and not death)
-        control, Y, Z, ground = self._geometry(V)
+        cy, cz, Y, Z, ground = self._geometry(V)
 
         # Eq. (37): the path must stay on or above the ground and outside every threat cylinder.
         above = np.subtract(Z, ground[:, N:])
@@ -278,20 +278,24 @@ class PathProblem:
         # Eq. (36): sum over consecutive segments of cos(phi) - cos(turning angle), the cosine being
         # (sx sx' + sy sy' + sz sz') / (|s| |s'|) of consecutive segments s, s'.
         if sc.smoothness_points == "control":
-            s = np.subtract(control[:, :, 1:], control[:, :, :-1])  # sy, sz stacked
-            t = np.multiply(s[:, :, :-1], s[:, :, 1:])
-            dot = np.add(self._knot_dx_dot, t[0])
-            np.add(dot, t[1], out=dot)
-            np.multiply(s, s, out=s)
-            norm = np.add(self._knot_dx_sq, s[0])
-            np.add(norm, s[1], out=norm)
-            np.sqrt(norm, out=norm)
+            sy = np.subtract(cy[:, 1:], cy[:, :-1])
+            sz = np.subtract(cz[:, 1:], cz[:, :-1])
+            sx_dot, sx_sq = self._knot_dx_dot, self._knot_dx_sq
+            norm = None
         else:
-            dot = np.multiply(dY[:, :-1], dY[:, 1:])
-            np.add(self._path_dx_dot, dot, out=dot)
-            t = np.multiply(dZ[:, :-1], dZ[:, 1:])
-            np.add(dot, t, out=dot)
+            sy, sz = dY, dZ
+            sx_dot = self._path_dx_dot
             norm = seg  # the same sqrt(sx*sx + sy*sy + sz*sz) as the segment lengths
+        dot = np.multiply(sy[:, :-1], sy[:, 1:])
+        np.add(sx_dot, dot, out=dot)
+        t = np.multiply(sz[:, :-1], sz[:, 1:])
+        np.add(dot, t, out=dot)
+        if norm is None:
+            norm = np.multiply(sy, sy)
+            np.add(sx_sq, norm, out=norm)
+            t = np.multiply(sz, sz)
+            np.add(norm, t, out=norm)
+            np.sqrt(norm, out=norm)
         den = np.multiply(norm[:, :-1], norm[:, 1:])
         np.divide(dot, den, out=dot)
         np.subtract(self._cos_phi, dot, out=dot)
