@@ -202,6 +202,7 @@ private:
     d["message"] = r.message;
     d["seed"] = r.seed;
     d["elapsed"] = r.elapsed;
+    d["worker_cpu_time"] = r.worker_cpu_time;
     const History& h = r.history;
     ::py::dict hist;
     hist["nfev"] = ::py::array_t<Index>(static_cast<::py::ssize_t>(h.nfev.size()), h.nfev.data());

@@ -362,8 +362,10 @@ def minimize(
         finite objective value (or evaluated nothing) has status -1 and says so in ``message``, and so
         does a polish that NLopt could not run (its NLopt code as status).
         ``x, fun, nfev, nit, success, status, message, seed, violation, feasible, polish_nfev,
-        polish_method`` (the NLopt method the polish ran, "" without polish), ``history`` (a dict of
-        per-iteration arrays: ``nfev``, ``best``, and the diagnostics when recorded).
+        polish_method`` (the NLopt method the polish ran, "" without polish), ``elapsed`` (wall seconds),
+        ``worker_cpu_time`` (CPU seconds of threads the method started itself, which the caller's thread
+        time does not include: NLopt's methods run NLopt on one; 0 for the others), ``history`` (a dict
+        of per-iteration arrays: ``nfev``, ``best``, and the diagnostics when recorded).
     """
     # Every argument is checked before any evaluation: a wrong type or value is a ValueError naming it
     # (the counts' upper limits and the method-specific minimums come from the C++ core, which names
@@ -470,5 +472,6 @@ def _optimize_result(raw: dict[str, Any], name: str) -> OptimizeResult:
         polish_nfev=raw["polish_nfev"],
         polish_method=raw["polish_method"],
         elapsed=raw["elapsed"],
+        worker_cpu_time=raw["worker_cpu_time"],
         history=raw["history"],
     )

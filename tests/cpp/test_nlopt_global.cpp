@@ -216,3 +216,22 @@ TEST_CASE("nlopt globals: a run stopped by the callback or the objective leaves 
         CHECK(again.nfev == 50);
     }
 }
+
+TEST_CASE("nlopt globals: the worker thread's CPU time is reported, the caller's thread does not hold it") {
+    // A C++ problem is evaluated on NLopt's worker thread, so the run's own thread mostly waits:
+    // without Result::worker_cpu_time, a CPU account of the run would miss its evaluations.
+    RecordingRosenbrock problem(10, /*thread_safe=*/true);
+    RunOptions o;
+    o.pop_size = 30;
+    o.max_iter = 0;
+    o.max_evals = 20000;
+    o.seed = 3;
+    for (const char* name : kMethods) {
+        CAPTURE(name);
+        const Result r = make_optimizer(name)->run(problem, o);
+        CHECK(r.nfev == o.max_evals);
+        CHECK(r.worker_cpu_time > 0.0);
+        CHECK(problem.threads.back() != std::this_thread::get_id());
+    }
+    CHECK(make_optimizer("MISO")->run(problem, o).worker_cpu_time == 0.0);
+}

@@ -143,7 +143,9 @@ def run_task(task: Task, minimize: Callable[..., Any] | None = None) -> dict[str
         record_diagnostics=task.record_diagnostics,
         **extra,
     )
-    wall, cpu = time.perf_counter() - wall0, time.thread_time() - cpu0
+    # The run's CPU: this thread's, plus the threads the method started itself (NLopt's worker).
+    wall = time.perf_counter() - wall0
+    cpu = time.thread_time() - cpu0 + float(getattr(res, "worker_cpu_time", 0.0))
     optimum = getattr(problem, "optimum", None)
     optimum = None if optimum is None else float(optimum)
     fun = float(res.fun)

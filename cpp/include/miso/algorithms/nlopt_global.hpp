@@ -41,6 +41,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <time.h>
 #include <vector>
 
 namespace miso {
@@ -114,6 +115,15 @@ inline double population_of(const NloptPopulationParams& p) { return p.populatio
 inline double population_of(const NloptNoParams&) { return 0.0; }
 inline double population_of(const NloptMlslParams& p) { return p.population; }
 
+/// CPU seconds the calling thread has used (0 where POSIX thread clocks are missing).
+inline double thread_cpu_seconds() {
+#if defined(CLOCK_THREAD_CPUTIME_ID)
+    timespec ts{};
+    if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) == 0) return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+#endif
+    return 0.0;
+}
+
 /// NLopt on a worker thread, asking the run's thread for one objective value at a time, or evaluating
 /// a granted number of points itself.
 class NloptWorker {
@@ -121,9 +131,10 @@ public:
     /// Evaluates one point NLopt asked for and returns the value NLopt minimises.
     using Evaluate = std::function<double(const Vec&)>;
 
+    /// The thread's CPU seconds are added to *cpu_sink when it has ended (in the destructor).
     NloptWorker(nlopt_algorithm algorithm, nlopt_algorithm local, unsigned population, const Vec& lower,
-                const Vec& upper, Vec x0, unsigned long seed)
-        : m_x(std::move(x0)) {
+                const Vec& upper, Vec x0, unsigned long seed, double* cpu_sink)
+        : m_x(std::move(x0)), m_cpu_sink(cpu_sink) {
         m_thread = std::thread([this, algorithm, local, population, lower, upper, seed] {
             run(algorithm, local, population, lower, upper, seed);
         });
@@ -137,6 +148,7 @@ public:
         }
         m_cv.notify_all();
         m_thread.join();
+        if (m_cpu_sink) *m_cpu_sink += m_cpu;
     }
 
     /// Waits for NLopt's next point. False when NLopt has returned instead (then finished_code()).
@@ -260,6 +272,7 @@ private:
         }
         m_cv.notify_all();
         if (opt) nlopt_destroy(opt);
+        m_cpu = thread_cpu_seconds();  // read after join(), by the destructor
     }
 
     std::mutex m_mutex;
@@ -273,6 +286,8 @@ private:
     double m_f = 0.0;
     nlopt_opt m_opt = nullptr;
     nlopt_result m_code = NLOPT_SUCCESS;
+    double m_cpu = 0.0;
+    double* m_cpu_sink = nullptr;
     std::thread m_thread;
 };
 
@@ -300,6 +315,7 @@ public:
 protected:
     void initialize(Context& ctx) override {
         m_worker.reset();
+        m_worker_cpu = 0.0;
         m_started = false;
         this->m_X = Mat::Zero(ctx.D, ctx.N);
         this->m_fit.assign(static_cast<std::size_t>(ctx.N), Fitness{});
@@ -349,6 +365,11 @@ protected:
         if (ctx.final_iteration()) m_worker.reset();  // the schedule ends here: NLopt is not left waiting
     }
 
+    double end_worker_threads() override {
+        m_worker.reset();
+        return m_worker_cpu;
+    }
+
 private:
     [[noreturn]] void throw_returned_without_a_point() const {
         throw std::runtime_error(name() + ": NLopt returned " +
@@ -374,12 +395,13 @@ private:
         const auto seed = static_cast<unsigned long>(ctx.rng.bits());
         const auto population = static_cast<unsigned>(detail::population_of(this->m_p));
         m_worker = std::make_unique<detail::NloptWorker>(m_algorithm, detail::local_method_of(this->m_p), population,
-                                                         ctx.lb, ctx.ub, std::move(x0), seed);
+                                                         ctx.lb, ctx.ub, std::move(x0), seed, &m_worker_cpu);
     }
 
     nlopt_algorithm m_algorithm;
     std::string m_summary;
     bool m_started = false;
+    double m_worker_cpu = 0.0;  // CPU seconds of this run's ended workers
     std::unique_ptr<detail::NloptWorker> m_worker;
 };
 

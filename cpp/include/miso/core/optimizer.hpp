@@ -168,6 +168,9 @@ protected:
     virtual void check_params() const {}
     virtual void initialize(Context& ctx) = 0;
     virtual void iterate(Context& ctx) = 0;
+    /// Ends every thread the algorithm started for this run and returns the CPU seconds they used
+    /// (Result::worker_cpu_time). The run loop calls it once, when the run ends, however it ends.
+    virtual double end_worker_threads() { return 0.0; }
 
     /// Uniform random population (Eq. 1) with the user's initial individuals first, not yet
     /// evaluated (fitness +inf): for algorithms whose reference evaluates at the top of the loop.
@@ -325,6 +328,7 @@ inline void Optimizer::run_into(const Problem& problem, const RunOptions& o, Res
         }
         r.nfev = ev.nfev();
         r.elapsed = ev.elapsed();
+        r.worker_cpu_time = end_worker_threads();
         if (o.record_diagnostics)
             exploration_exploitation(r.history.diversity, r.history.exploration, r.history.exploitation);
     };

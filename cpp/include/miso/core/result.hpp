@@ -41,6 +41,9 @@ struct Result {
     std::string message;
     std::uint64_t seed = 0;
     double elapsed = 0.0;      ///< wall-clock seconds
+    /// CPU seconds of the threads the algorithm started itself (NLopt's methods run NLopt on one),
+    /// which the calling thread's own CPU time does not include; 0 for the others.
+    double worker_cpu_time = 0.0;
     History history;
 };
 
