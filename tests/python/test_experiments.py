@@ -126,6 +126,23 @@ def test_budget_by_evaluations(tmp_path):
     assert (df["nfev"] <= 257).all() and (df["max_evals"] == 257).all()
 
 
+def test_cpu_time_includes_the_thread_a_method_starts_itself():
+    # NLopt's methods evaluate a C++ problem on NLopt's own worker thread while the run's thread
+    # waits; the record's CPU time must hold the worker's, which the result reports.
+    task = make_grid(["nlopt:GN_CRS2_LM"], "cec2017:F1:10", runs=1, max_iter=0, max_evals=20000, pop_size=30)[0]
+    seen = {}
+
+    def recording_minimize(*args, **kwargs):
+        seen["res"] = miso_cpp.minimize(*args, **kwargs)
+        return seen["res"]
+
+    rec = run_task(task, minimize=recording_minimize)
+    worker = seen["res"].worker_cpu_time
+    assert rec["nfev"] == 20000 and worker > 0.0
+    assert rec["cpu_time"] >= worker
+    assert miso_cpp.minimize(miso_cpp.cec2017(1, 10), method="MISO", max_iter=10, seed=1).worker_cpu_time == 0.0
+
+
 def test_diagnostics_stored(tmp_path):
     tasks = make_grid(["MISO"], "classic:sphere:3", runs=1, max_iter=20, pop_size=10, record_diagnostics=True)
     with ResultStore(tmp_path / "d.sqlite") as db:
