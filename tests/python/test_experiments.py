@@ -250,6 +250,19 @@ def test_friedman_against_scipy():
                                scipy_stats.rankdata(table.to_numpy(), axis=1).mean(axis=0))
 
 
+def test_tables_name_the_paper_only_for_runs_under_its_protocol():
+    # Iteration budgets at N = 30 are the paper's protocol (a smaller T too: the quick variants); the
+    # same functions at an evaluation budget (reproduce --sota's equal and competition blocks) are not
+    # the paper's Tables 7 and 15, and their titles must not say so.
+    paper = synthetic_runs().assign(pop_size=30, max_iter=500, max_evals=0)
+    quick = paper.assign(max_iter=5)
+    equal = paper.assign(max_iter=0, max_evals=15030)
+    for df, named in ((paper, True), (quick, True), (equal, False)):
+        titles = [t.title for t in tables.build_report(df, reference="A")]
+        assert any("Results on cec2022 D=10" in t for t in titles)
+        assert any("paper Table" in t for t in titles) is named, titles
+
+
 def test_friedman_note_with_two_algorithms_says_undefined_not_nan():
     df = synthetic_runs()
     two = df[df["algorithm"].isin(["A", "B"])]

@@ -27,7 +27,7 @@ import numpy as np
 
 from .. import registry
 from . import stats
-from .grid import ENGINEERING_ORDER, problem_info
+from .grid import ENGINEERING_ORDER, PAPER_BUDGET, problem_info
 from .suites import is_application, reference_tables
 
 __all__ = [
@@ -160,10 +160,24 @@ def _group_frame(df: Any, group: str) -> Any:
     return df[df["problem"].isin(keys)], keys
 
 
-def _paper_no(group: str, which: int) -> str:
+def paper_protocol(df: Any) -> bool:
+    """True when every run of ``df`` is budgeted as the paper's are: N = 30 and a number of iterations
+    (no evaluation cap; T may be smaller, as in the quick variants). Only then does a table name the
+    paper's table it corresponds to: runs at other budgets (``reproduce --sota``'s equal and competition
+    protocols) answer another question. A frame without the budget columns counts as the paper's."""
+    if not {"pop_size", "max_evals"} <= set(getattr(df, "columns", ())):
+        return True
+    return bool(((df["pop_size"] == PAPER_BUDGET["pop_size"]) & (df["max_evals"] == PAPER_BUDGET["max_evals"])).all())
+
+
+def _paper_ref(text: str, paper: bool) -> str:
+    return f" ({text})" if paper else ""
+
+
+def _paper_no(group: str, which: int, paper: bool = True) -> str:
     t = reference_tables().get(group)
     if isinstance(t, tuple):
-        return f" (paper Table {t[which]})"
+        return _paper_ref(f"paper Table {t[which]}", paper)
     return ""
 
 
@@ -191,12 +205,13 @@ def results_table(df: Any, group: str) -> Table:
     cells = pd.DataFrame(rows, index=pd.MultiIndex.from_tuples(index, names=["ID", ""]), columns=algs, dtype=object)
     bold = pd.DataFrame(bold_rows, index=cells.index, columns=algs)
     n = int(sub.groupby(["problem", "algorithm"]).size().min()) if len(sub) else 0
-    return Table(f"results_{_slug(group)}", f"Results on {group}{_paper_no(group, 0)}, {n} runs each", cells, bold,
+    return Table(f"results_{_slug(group)}", f"Results on {group}{_paper_no(group, 0, paper_protocol(sub))}, "
+                 f"{n} runs each", cells, bold,
                  "Ave/Std of the final best f; bold: the lowest in the row. W|T|L: functions with the best Ave, "
                  "neither best nor worst, the worst Ave.")
 
 
-def pvalue_table(tests: Any, group: str, reference: str) -> Table:
+def pvalue_table(tests: Any, group: str, reference: str, paper: bool = True) -> Table:
     """Tables 9-13: rank-sum p-values of ``reference`` against each algorithm; p >= 0.05 bold."""
     pd = _pd()
     sub = tests[tests["group"] == group].sort_values(["order", "problem"])
@@ -210,17 +225,18 @@ def pvalue_table(tests: Any, group: str, reference: str) -> Table:
                          index=pd.Index([_func_label(k) for k in keys], name="ID"), columns=algs)
     bold = pd.DataFrame(~(p.to_numpy() < stats.ALPHA), index=cells.index, columns=algs)
     return Table(f"pvalues_{_slug(group)}", f"Wilcoxon rank-sum p-values, {reference} vs others, {group}"
-                 f"{_paper_no(group, 1)}", cells, bold,
+                 f"{_paper_no(group, 1, paper)}", cells, bold,
                  f"(+) {reference} significantly better, (-) significantly worse, (=) no significant difference "
                  f"(bold, p >= {stats.ALPHA}).")
 
 
-def counts_table(tests: Any, reference: str) -> Table:
+def counts_table(tests: Any, reference: str, paper: bool = True) -> Table:
     """Table 14: +/=/- counts of ``reference`` against each algorithm, per group."""
     counts = stats.ranksum_counts(tests)
     counts = counts.reindex(index=_order([a for a in counts.index if a != "Overall"]) + ["Overall"])
     counts.index.name = f"{reference} vs."
-    return Table("ranksum_counts", f"Wilcoxon rank-sum results, {reference} vs others (paper Table 14)", counts)
+    return Table("ranksum_counts", f"Wilcoxon rank-sum results, {reference} vs others"
+                 f"{_paper_ref('paper Table 14', paper)}", counts)
 
 
 def friedman_table(df: Any) -> Table | None:
@@ -250,8 +266,8 @@ def friedman_table(df: Any) -> Table | None:
         return f"{g}: chi2 = {res[g]['statistic']:.4g}, p = {res[g]['pvalue']:.4g}"
 
     note = "Friedman test over the functions: " + "; ".join(test_text(g) for g in groups)
-    return Table("friedman", "Friedman mean rank on each suite (paper Table 15)", cells,
-                 pd.DataFrame(bold, index=cells.index), note)
+    title = f"Friedman mean rank on each suite{_paper_ref('paper Table 15', paper_protocol(df))}"
+    return Table("friedman", title, cells, pd.DataFrame(bold, index=cells.index), note)
 
 
 def time_table(df: Any, algorithms: Sequence[str] = (registry.BASELINE, registry.REFERENCE)) -> Table | None:
@@ -269,7 +285,8 @@ def time_table(df: Any, algorithms: Sequence[str] = (registry.BASELINE, registry
     cells = pd.DataFrame(
         [[f"{v:.3f}" for v in row] for row in wide.to_numpy()],
         index=pd.Index(keys, name="problem"), columns=list(wide.columns))
-    return Table("run_time", f"Wall time of {runs} runs (s), {' vs '.join(present)} (paper Table 16)", cells,
+    return Table("run_time", f"Wall time of {runs} runs (s), {' vs '.join(present)}"
+                 f"{_paper_ref('paper Table 16', paper_protocol(df))}", cells,
                  note="Measured in one grid, so both algorithms shared the machine's load.")
 
 
@@ -305,7 +322,8 @@ def application_table(df: Any, problem: str, reference: str | None) -> Table:
         note = "Feasible runs: " + ", ".join(f"{a} {feas[a]:.0%}" for a in algs) + "."
     no = reference_tables().get(problem_info(problem).func)
     runs = int(sub.groupby("algorithm").size().min())
-    return Table(f"problem_{_slug(problem)}", f"Results on {problem}{f' (paper Table {no})' if no else ''}, "
+    paper_no = _paper_ref(f"paper Table {no}", paper_protocol(sub)) if no else ""
+    return Table(f"problem_{_slug(problem)}", f"Results on {problem}{paper_no}, "
                  f"{runs} runs each", cells, bold, note)
 
 
@@ -328,13 +346,14 @@ def build_report(df: Any, reference: str | None = registry.REFERENCE) -> list[Ta
         key=lambda g: (g.split(" ")[0], int(g.split("=")[1]) if "D=" in g and g.split("=")[1].isdigit() else 0))))
     tables: list[Table] = []
     tests = stats.ranksum(df, reference) if reference is not None else None
+    paper = paper_protocol(df)
     for g in suite_groups:
         tables.append(results_table(df, g))
         if tests is not None and len(tests[tests["group"] == g]):
-            tables.append(pvalue_table(tests, g, reference))
+            tables.append(pvalue_table(tests, g, reference, paper))
     suite_df = df[df["problem"].isin([k for k, i in infos.items() if i.group in suite_groups])]
     if tests is not None and len(tests):
-        tables.append(counts_table(tests[tests["group"].isin(suite_groups)], reference)) if suite_groups else None
+        tables.append(counts_table(tests[tests["group"].isin(suite_groups)], reference, paper)) if suite_groups else None
     if len(suite_df):
         ft = friedman_table(suite_df)
         if ft is not None:
