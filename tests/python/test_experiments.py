@@ -261,6 +261,8 @@ def test_tables_name_the_paper_only_for_runs_under_its_protocol():
         titles = [t.title for t in tables.build_report(df, reference="A")]
         assert any("Results on cec2022 D=10" in t for t in titles)
         assert any("paper Table" in t for t in titles) is named, titles
+        as_paper = df.assign(algorithm=df["algorithm"].map({"A": "MISO", "B": "SO", "C": "GWO"}))
+        assert bool(tables.paper_comparison(as_paper)) is named
 
 
 def test_friedman_note_with_two_algorithms_says_undefined_not_nan():

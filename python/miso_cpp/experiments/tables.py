@@ -413,9 +413,12 @@ def paper_comparison(df: Any, reference_dir: str | Path | None = None) -> list[T
 
     ``reference_dir`` holds cec_tables.csv and application_tables.csv; the default is the packaged copy
     of the paper's tables. Ratio = ours / paper; on CEC it is the ratio of raw f values (F* included),
-    as printed.
+    as printed. Only runs under the paper's protocol (:func:`paper_protocol`) are compared: there are
+    none to compare otherwise.
     """
     pd = _pd()
+    if not paper_protocol(df):
+        return []
     ref = paper_tables_dir(reference_dir)
     tables: list[Table] = []
     cec_path, app_path = ref / "cec_tables.csv", ref / "application_tables.csv"
