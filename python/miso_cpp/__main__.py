@@ -103,6 +103,9 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--blocks", default=None,
                     help="with --sota: only these blocks, e.g. competition/cec2017_d10,equal (a protocol) or "
                          "cec2022_d20 (every protocol)")
+    rp.add_argument("--algorithms", default=None,
+                    help="with --sota: only these methods (comma-separated; default: MISO, SO, the paper's best, "
+                         "L-SHADE, jSO, CMA-ES and NLopt's global methods)")
     _executor_args(rp)
 
     sub.add_parser("uav", help="the Table 17 UAV experiment (options: miso-cpp uav --help)", add_help=False)
@@ -304,8 +307,9 @@ def _cmd_reproduce(a: argparse.Namespace) -> int:
     _check_executor(a)
     if not a.no_figures:
         _need_matplotlib("reproduce (without --no-figures)")
-    if a.blocks is not None and not a.sota:
-        raise ValueError("--blocks applies to --sota only")
+    for flag, value in (("--blocks", a.blocks), ("--algorithms", a.algorithms)):
+        if value is not None and not a.sota:
+            raise ValueError(f"{flag} applies to --sota only")
     if a.sota:
         return _cmd_reproduce_sota(a, full, formats)
     plan = full_plan(runs, a.iters, a.seed) if full else quick_plan(runs, a.iters, a.seed)
@@ -322,11 +326,14 @@ def _cmd_reproduce_sota(a: argparse.Namespace, full: bool, formats: list[str]) -
     if a.iters != RUN_DEFAULTS["max_iter"]:
         raise ValueError("--iters does not apply to --sota: its budgets are the protocols' own")
     blocks = parse_blocks(a.blocks) if a.blocks is not None else None
+    algorithms = _algorithms(a.algorithms) if a.algorithms is not None else None
+    if algorithms is not None and not algorithms:
+        raise ValueError(f"--algorithms names no method: {a.algorithms!r}")
     out = a.out or ("results/sota-full" if full else "results/sota-quick")
     _INTERRUPT_NOTE[0] = f"finished runs are stored under {out}; the same command resumes"
     reproduce_sota(not full, out, runs=a.runs, base_seed=a.seed, executor=a.executor, workers=a.workers,
                    scheduler=a.scheduler, progress=not a.no_progress, figures=not a.no_figures, formats=formats,
-                   blocks=blocks)
+                   blocks=blocks, algorithms=algorithms)
     return 0
 
 

@@ -91,3 +91,13 @@ def test_cli_blocks_are_checked_before_any_run(tmp_path, capsys):
     assert not list(tmp_path.iterdir())
     assert main(["reproduce", "--quick", "--blocks", "equal", "--out", str(tmp_path)]) == 2
     assert "--blocks applies to --sota only" in capsys.readouterr().err
+
+
+def test_cli_methods_are_checked_before_any_run(tmp_path, capsys):
+    assert main(["reproduce", "--sota", "--quick", "--algorithms", "MISO,NoSuchMethod", "--out", str(tmp_path)]) == 2
+    assert "NoSuchMethod" in capsys.readouterr().err
+    assert not any(tmp_path.rglob("runs.sqlite"))
+    assert main(["reproduce", "--quick", "--algorithms", "MISO", "--out", str(tmp_path)]) == 2
+    assert "--algorithms applies to --sota only" in capsys.readouterr().err
+    assert main(["reproduce", "--sota", "--quick", "--algorithms", " , ", "--out", str(tmp_path)]) == 2
+    assert "--algorithms names no method" in capsys.readouterr().err
