@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import signal
 import threading
 from fractions import Fraction
@@ -168,15 +169,26 @@ def test_exceptions_propagate_as_themselves():
         miso_cpp.minimize(shifted_sphere, BOUNDS, seed=1, callback=cb)
 
 
-def test_keyboard_interrupt_stops_a_long_cpp_run():
-    p = miso_cpp.classic("rastrigin", 50)
-    timer = threading.Timer(0.3, lambda: signal.raise_signal(signal.SIGINT))
+@contextlib.contextmanager
+def interrupt_after(seconds):
+    """SIGINT to this process after ``seconds``, with Python's own handler installed meanwhile: a test run
+    started in the background inherits SIGINT ignored, and Python then installs no handler, so the signal
+    would be lost and the interrupted run would go on."""
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    timer = threading.Timer(seconds, lambda: signal.raise_signal(signal.SIGINT))
     timer.start()
     try:
-        with pytest.raises(KeyboardInterrupt):
-            miso_cpp.minimize(p, seed=1, max_iter=10**8)
+        yield
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, old)
+
+
+def test_keyboard_interrupt_stops_a_long_cpp_run():
+    p = miso_cpp.classic("rastrigin", 50)
+    # max_time ends the run if the interrupt is lost, so a failure fails instead of hanging.
+    with interrupt_after(0.3), pytest.raises(KeyboardInterrupt):
+        miso_cpp.minimize(p, seed=1, max_iter=10**8, max_time=120)
 
 
 def test_stopval_polish_and_init():
@@ -490,13 +502,8 @@ def test_keyboard_interrupt_arrives_during_the_polish_of_a_cpp_problem():
     import time
 
     p = miso_cpp.classic("rastrigin", 10)
-    timer = threading.Timer(0.5, lambda: signal.raise_signal(signal.SIGINT))
     start = time.monotonic()
-    timer.start()
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            miso_cpp.minimize(p, seed=1, pop_size=10, max_iter=2, max_evals=10**9, polish=True,
-                              options={"polish_method": "GN_ISRES", "polish_fraction": 0.999})
-    finally:
-        timer.cancel()
+    with interrupt_after(0.5), pytest.raises(KeyboardInterrupt):
+        miso_cpp.minimize(p, seed=1, pop_size=10, max_iter=2, max_evals=10**9, polish=True, max_time=120,
+                          options={"polish_method": "GN_ISRES", "polish_fraction": 0.999})
     assert time.monotonic() - start < 10.0  # a correctness bound (not a benchmark): the old code took minutes

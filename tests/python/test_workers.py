@@ -116,8 +116,9 @@ def test_interrupt_or_death_of_the_parent_leaves_no_worker(tmp_path, how):
     script.write_text(_CHILD.format(here=str(HERE)))
     log = tmp_path / "pids.txt"
     env = dict(os.environ, MISO_WORKER_LOG=str(log))
+    # A test run started in the background inherits SIGINT ignored; the child must see the interrupt.
     proc = subprocess.Popen([sys.executable, str(script)], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
+                            text=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         pids = _worker_pids(log)
         proc.send_signal(signal.SIGINT if how == "sigint" else signal.SIGKILL)
