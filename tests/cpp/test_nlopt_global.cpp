@@ -90,6 +90,16 @@ Plain run_plain(nlopt_algorithm alg, Index d, std::uint64_t seed, int maxeval) {
     return p;
 }
 
+/// Options of a run ended by its evaluation budget alone.
+RunOptions evaluation_budget(Index pop_size, Index max_evals, std::uint64_t seed) {
+    RunOptions o;
+    o.pop_size = pop_size;
+    o.max_iter = 0;
+    o.max_evals = max_evals;
+    o.seed = seed;
+    return o;
+}
+
 }  // namespace
 
 TEST_CASE("nlopt globals: the same evaluations as NLopt itself, through the Evaluator") {
@@ -100,11 +110,7 @@ TEST_CASE("nlopt globals: the same evaluations as NLopt itself, through the Eval
         const auto alg = nlopt_algorithm_from_string(std::string(name).substr(6).c_str());
         REQUIRE(static_cast<int>(alg) >= 0);
         RecordingRosenbrock problem(4, thread_safe);
-        RunOptions o;
-        o.pop_size = 25;
-        o.max_iter = 0;
-        o.max_evals = 1500;
-        o.seed = 4242;
+        RunOptions o = evaluation_budget(25, 1500, 4242);
         const Result r = make_optimizer(name)->run(problem, o);
         const Plain p = run_plain(alg, 4, 4242, 1500);
         CHECK(r.nfev == 1500);
@@ -126,11 +132,7 @@ TEST_CASE("nlopt globals: the same evaluations as NLopt itself, through the Eval
 TEST_CASE("nlopt globals: stops and an objective's exception on the worker thread end the run cleanly") {
     for (const std::string name : kMethods) {
         CAPTURE(name);
-        RunOptions o;
-        o.pop_size = 10;
-        o.max_iter = 0;
-        o.max_evals = 400;
-        o.seed = 3;
+        RunOptions o = evaluation_budget(10, 400, 3);
         auto opt = make_optimizer(name);
         RecordingRosenbrock failing(3, true, 137);
         CHECK_THROWS_WITH_AS(opt->run(failing, o), "objective failed", std::runtime_error);
@@ -176,11 +178,7 @@ TEST_CASE("nlopt globals: parameters reach NLopt, and a copy is an independent o
     CHECK(crs->get_param("population") == 0.0);
     CHECK_THROWS_WITH_AS(crs->set_param("population", 2.5), doctest::Contains("population"), std::invalid_argument);
     RecordingRosenbrock p1(3), p2(3);
-    RunOptions o;
-    o.pop_size = 10;
-    o.max_iter = 0;
-    o.max_evals = 300;
-    o.seed = 5;
+    RunOptions o = evaluation_budget(10, 300, 5);
     crs->run(p1, o);
     crs->set_param("population", 60);  // NLopt's default is 10 (n + 1) = 40
     auto copy = crs->clone();
@@ -221,11 +219,7 @@ TEST_CASE("nlopt globals: the worker thread's CPU time is reported, the caller's
     // A C++ problem is evaluated on NLopt's worker thread, so the run's own thread mostly waits:
     // without Result::worker_cpu_time, a CPU account of the run would miss its evaluations.
     RecordingRosenbrock problem(10, /*thread_safe=*/true);
-    RunOptions o;
-    o.pop_size = 30;
-    o.max_iter = 0;
-    o.max_evals = 20000;
-    o.seed = 3;
+    RunOptions o = evaluation_budget(30, 20000, 3);
     for (const char* name : kMethods) {
         CAPTURE(name);
         const Result r = make_optimizer(name)->run(problem, o);
