@@ -346,14 +346,15 @@ def build_report(df: Any, reference: str | None = registry.REFERENCE) -> list[Ta
         key=lambda g: (g.split(" ")[0], int(g.split("=")[1]) if "D=" in g and g.split("=")[1].isdigit() else 0))))
     tables: list[Table] = []
     tests = stats.ranksum(df, reference) if reference is not None else None
-    paper = paper_protocol(df)
     for g in suite_groups:
         tables.append(results_table(df, g))
         if tests is not None and len(tests[tests["group"] == g]):
-            tables.append(pvalue_table(tests, g, reference, paper))
+            # the same runs decide the p-value table's title as the results table's
+            tables.append(pvalue_table(tests, g, reference, paper_protocol(_group_frame(df, g)[0])))
     suite_df = df[df["problem"].isin([k for k, i in infos.items() if i.group in suite_groups])]
     if tests is not None and len(tests):
-        tables.append(counts_table(tests[tests["group"].isin(suite_groups)], reference, paper)) if suite_groups else None
+        tables.append(counts_table(tests[tests["group"].isin(suite_groups)], reference,
+                                   paper_protocol(suite_df))) if suite_groups else None
     if len(suite_df):
         ft = friedman_table(suite_df)
         if ft is not None:
