@@ -35,6 +35,7 @@ from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
+from machine import loadavg  # this folder's (the script's own directory is on sys.path)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -116,13 +117,6 @@ def cpu_flags() -> set[str]:
     except OSError:
         pass
     return set()
-
-
-def loadavg() -> str:
-    try:
-        return open("/proc/loadavg").read().strip()
-    except OSError:
-        return "n/a"
 
 
 def main(argv=None) -> int:

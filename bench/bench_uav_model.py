@@ -13,6 +13,7 @@ import timeit
 import time
 
 import numpy as np
+from machine import loadavg  # this folder's (the script's own directory is on sys.path)
 
 import miso_cpp
 from miso_cpp.uav import paper_problem
@@ -22,8 +23,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", action="store_true", help="also time one HHO and one AO run (seed 1)")
     args = parser.parse_args()
-    with open("/proc/loadavg") as fh:
-        print("loadavg before:", fh.read().strip())
+    print("loadavg before:", loadavg())
     p = paper_problem()
     rng = np.random.default_rng(0)
     for n, inner in ((1, 500), (30, 100), (300, 10)):
@@ -40,8 +40,7 @@ def main() -> None:
             r = miso_cpp.minimize(q, method=method, seed=1, init="problem")
             cpu = time.process_time() - t0
             print(f"{method}: {cpu:.2f} s CPU, {q.n_evaluations} evaluations, best {float(r.fun)!r}")
-    with open("/proc/loadavg") as fh:
-        print("loadavg after:", fh.read().strip())
+    print("loadavg after:", loadavg())
 
 
 if __name__ == "__main__":

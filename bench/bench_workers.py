@@ -29,17 +29,11 @@ import miso_cpp
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
+from machine import loadavg  # noqa: E402
 from workers_objective import slow_rosen  # noqa: E402  (module-level, so a process pool can pickle it)
 
 D, N, T = 5, 32, 10
 BOUNDS = [(-2.0, 2.0)] * D
-
-
-def loadavg() -> str:
-    try:
-        return Path("/proc/loadavg").read_text().strip()
-    except OSError:
-        return "n/a"
 
 
 def run(workers) -> tuple[float, object]:

@@ -34,17 +34,11 @@ from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
+from machine import loadavg  # this folder's (the script's own directory is on sys.path)
 
 HERE = Path(__file__).resolve().parent
 #: Points per call at or above which a method counts as evaluating populations.
 BATCH_POINTS = 10
-
-
-def loadavg() -> str:
-    try:
-        return open("/proc/loadavg").read().strip()
-    except OSError:
-        return "unavailable"
 
 
 class CountingProblem:
