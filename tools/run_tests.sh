@@ -3,7 +3,11 @@
 # the NLopt example) and the Python suite (pytest, against the installed package).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-PY=${PYTHON:-python3}
+# The project environment tools/setup.sh made (MISO_VENV as there), as an absolute path: pytest runs
+# from tests/python.
+VENV=${MISO_VENV:-.venv}
+case "$VENV" in /*) ;; *) VENV="$PWD/$VENV" ;; esac
+PY="$VENV/bin/python"
 BUILD=${BUILD_DIR:-build-tests}
 JOBS=${JOBS:-$(nproc)}
 
