@@ -23,3 +23,7 @@ SELECT=(-m "not slow")
 if [ "${MISO_SLOW_TESTS:-0}" = "1" ]; then SELECT=(); fi
 cd tests/python
 $PY -m pytest -q -p no:cacheprovider --rootdir=. -c ../../pyproject.toml "${SELECT[@]}" .
+
+# The reference site, warnings as errors (tools/build_docs.sh).
+cd ../..
+bash tools/build_docs.sh

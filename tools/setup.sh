@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Sets up miso_cpp on a fresh Debian 12 machine: Debian's packages (as root, or through sudo), then a
 # project virtual environment in .venv (Debian's python3 refuses system-wide pip installs, PEP 668)
-# holding the package, built as a wheel into dist/ and installed with its test extras. The wheel is
-# kept: a test installs it into a fresh virtual environment with the declared dependencies only.
+# holding the package, built as a wheel into dist/ and installed with its test and docs extras. The
+# wheel is kept: a test installs it into a fresh virtual environment with the declared dependencies only.
 #   PYTHON=...     the interpreter the environment is made from (default: python3 on PATH)
 #   MISO_VENV=...  where the environment lives (default: .venv in the checkout)
 set -euo pipefail
@@ -28,7 +28,7 @@ rm -f dist/miso_cpp-*.whl
 $PY -m pip wheel --quiet --no-deps --wheel-dir dist .
 wheel=$(ls dist/miso_cpp-*.whl)
 $PY -m pip install --quiet --force-reinstall --no-deps "$wheel"
-$PY -m pip install --quiet "${wheel}[test]"
+$PY -m pip install --quiet "${wheel}[test,docs]"
 # Cross-validation references (tests only). mealpy 3.0.3 pins numpy<=1.26 in its metadata but runs on
 # current numpy, so it is installed without its dependency pins.
 $PY -m pip install --quiet --no-deps mealpy==3.0.3 opfunu==1.0.4

@@ -58,13 +58,14 @@ def build_parser() -> argparse.ArgumentParser:
     from .optimize import constraint_handling_names
 
     r.add_argument("--constraint-handling", choices=constraint_handling_names(),
-                   default=RUN_DEFAULTS["constraint_handling"])
+                   default=RUN_DEFAULTS["constraint_handling"],
+                   help="how constrained problems compare points (default %(default)s; docs/problems.md)")
     r.add_argument("--diagnostics", action="store_true", help="also store diversity, I_C, exploration per iteration")
     r.add_argument("--db", default=_DEFAULT_DB, help=f"SQLite results file (default {_DEFAULT_DB})")
     _executor_args(r)
 
     rep = sub.add_parser("report", help="the paper's tables from stored runs (Markdown on stdout; files with --out)")
-    rep.add_argument("--db", default=_DEFAULT_DB)
+    rep.add_argument("--db", default=_DEFAULT_DB, help=f"SQLite results file to read (default {_DEFAULT_DB})")
     rep.add_argument("--reference", default=REFERENCE, help="the algorithm the Wilcoxon tests compare against")
     rep.add_argument("--algorithms", default=None, help="restrict the tables to these algorithms (comma-separated)")
     rep.add_argument("--out", default=None, help="directory for the table files")
@@ -73,17 +74,17 @@ def build_parser() -> argparse.ArgumentParser:
                      help="directory of the paper's tables as CSV (default: the copy shipped with the package)")
 
     pl = sub.add_parser("plot", help="the paper's figures from stored runs (PNG and PDF)")
-    pl.add_argument("--db", default=_DEFAULT_DB)
-    pl.add_argument("--out", default="results/figures")
+    pl.add_argument("--db", default=_DEFAULT_DB, help=f"SQLite results file to read (default {_DEFAULT_DB})")
+    pl.add_argument("--out", default="results/figures", help="directory for the figure files (default %(default)s)")
     pl.add_argument("--kind", default="all",
                     help=f"comma-separated: {', '.join(_FIGURE_KINDS)}, or all")
     pl.add_argument("--algorithms", default=None, help="restrict the comparison figures to these algorithms")
-    pl.add_argument("--format", default="png,pdf")
+    pl.add_argument("--format", default="png,pdf", help="comma-separated: png, pdf, svg (default %(default)s)")
 
     ex = sub.add_parser("export", help="stored runs to CSV and/or Parquet")
-    ex.add_argument("--db", default=_DEFAULT_DB)
-    ex.add_argument("--csv", default=None)
-    ex.add_argument("--parquet", default=None)
+    ex.add_argument("--db", default=_DEFAULT_DB, help=f"SQLite results file to read (default {_DEFAULT_DB})")
+    ex.add_argument("--csv", default=None, help="write the runs to this CSV file")
+    ex.add_argument("--parquet", default=None, help="write the runs to this Parquet file (needs pyarrow)")
 
     rp = sub.add_parser("reproduce", help="run the paper's experiments, print the tables, write the figures")
     mode = rp.add_mutually_exclusive_group()
@@ -92,9 +93,10 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--out", default=None, help="output directory (default results/quick or results/full)")
     rp.add_argument("--runs", type=int, default=None, help="override the runs per algorithm and problem")
     rp.add_argument("--iters", type=int, default=RUN_DEFAULTS["max_iter"], help="override T (default %(default)s)")
-    rp.add_argument("--seed", type=int, default=BASE_SEED)
-    rp.add_argument("--no-figures", action="store_true")
-    rp.add_argument("--format", default="png,pdf")
+    rp.add_argument("--seed", type=int, default=BASE_SEED, help="base seed (default %(default)s)")
+    rp.add_argument("--no-figures", action="store_true", help="tables only: draw no figures")
+    rp.add_argument("--format", default="png,pdf",
+                    help="figure formats, comma-separated: png, pdf, svg (default %(default)s)")
     rp.add_argument("--paper", default=None,
                      help="directory of the paper's tables as CSV (default: the copy shipped with the package)")
     rp.add_argument("--sota", action="store_true",
@@ -113,7 +115,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _executor_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--executor", default="auto", choices=EXECUTORS)
+    p.add_argument("--executor", default="auto", choices=EXECUTORS,
+                   help="how the runs are spread: auto (threads for C++ problems, processes for Python "
+                        "ones), thread, process, dask, serial (default %(default)s)")
     p.add_argument("--workers", type=int, default=None, help="parallel runs (default: all cores)")
     p.add_argument("--scheduler", default=None, help="dask scheduler address tcp://HOST:PORT (with --executor dask)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")

@@ -78,6 +78,8 @@ class Optimizer:
     result
         The :class:`scipy.optimize.OptimizeResult` :func:`miso_cpp.minimize` returns.
 
+    Notes
+    -----
     An ``Optimizer`` can be pickled or copied at any point (checkpoint/resume): the state is the
     constructor's arguments and every told batch, and unpickling replays them through the
     deterministic algorithm, ending at the same pending ``ask``.

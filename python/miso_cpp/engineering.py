@@ -27,21 +27,51 @@ __all__ = ["engineering", "engineering_problems", "engineering_variants"]
 
 
 def engineering_problems() -> List[str]:
-    """Names accepted by :func:`engineering`, in the paper's order."""
+    """Names accepted by :func:`engineering`, in the paper's order.
+
+    Returns
+    -------
+    list of str
+    """
     return list(_core.engineering_problem_names())
 
 
 def engineering_variants(name: str) -> List[str]:
-    """Formulation variants of a problem; the first is the default (it reproduces the paper)."""
+    """Formulation variants of a problem; the first is the default (it reproduces the paper).
+
+    Parameters
+    ----------
+    name : str
+        A name from :func:`engineering_problems` or the paper's abbreviation.
+
+    Returns
+    -------
+    list of str
+    """
     return list(_core.engineering_variants(_check_name(name)))
 
 
 def engineering(name: str, variant: Optional[str] = None) -> "_core.EngineeringProblem":
-    """The engineering problem ``name`` (welded_beam, spring, cantilever_beam, rolling_bearing,
-    speed_reducer, three_bar_truss, or the paper's abbreviations WBD, TCSD, CBD, REBD, SRD,
-    TBTD) in formulation ``variant`` (None: the default, which reproduces the paper's tables).
+    """An engineering design problem of the paper, evaluated in C++.
 
-    Raises ValueError for an unknown name or variant, listing the valid ones.
+    Parameters
+    ----------
+    name : str
+        welded_beam, spring, cantilever_beam, rolling_bearing, speed_reducer, three_bar_truss, or the
+        paper's abbreviations WBD, TCSD, CBD, REBD, SRD, TBTD.
+    variant : str, optional
+        A formulation from :func:`engineering_variants` (None: the default, which reproduces the paper's
+        tables).
+
+    Returns
+    -------
+    miso_cpp._core.EngineeringProblem
+        The problem (see the module's description for its methods).
+
+    Raises
+    ------
+    ValueError
+        For an unknown name or variant, listing the valid ones.
     """
     name = _check_name(name)
     if variant is not None and not isinstance(variant, str):

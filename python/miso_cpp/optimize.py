@@ -122,9 +122,71 @@ def _run_options_from(options: Any, method: str, polish: bool) -> tuple[dict[str
     return run, params
 
 
-def methods() -> list[dict[str, Any]]:
-    """The registered methods: name, one-line summary and parameters (name, default, doc, range/choices)."""
-    return _core.methods()
+class MethodTable(list):
+    """The list of method dicts :func:`methods` returns, printed as an aligned table.
+
+    It is a plain ``list`` of ``dict`` for code (iterate, index, filter, compare); ``str`` and ``repr``
+    give one row per method (name, summary, parameters with their defaults) that fits :attr:`WIDTH`
+    columns, so ``print(miso_cpp.methods())`` or ``miso_cpp.methods()`` at a prompt is readable.
+    """
+
+    #: Columns of the table: a terminal's 120.
+    WIDTH = 120
+
+    def format(self, width: int = WIDTH) -> str:
+        """The table, every line at most ``width`` characters (at least 60)."""
+        import textwrap
+
+        width = max(int(width), 60)
+        rows = [(m["name"], m["summary"],
+                 ", ".join(f"{p['name']}={_default_text(p['default'])}" for p in m["params"]) or "(none)")
+                for m in self]
+        header = ("method", "summary", "parameters (= default)")
+        name_w = max(len(r[0]) for r in rows + [header])
+        rest = width - name_w - 4
+        summary_w = max(20, (rest * 2) // 5)
+        params_w = rest - summary_w
+        lines = [f"{header[0]:<{name_w}}  {header[1]:<{summary_w}}  {header[2]}",
+                 f"{'-' * name_w}  {'-' * summary_w}  {'-' * params_w}"]
+        for name, summary, params in rows:
+            left = textwrap.wrap(summary, summary_w) or [""]
+            right = textwrap.wrap(params, params_w, break_on_hyphens=False) or [""]
+            for i in range(max(len(left), len(right))):
+                a = name if i == 0 else ""
+                b = left[i] if i < len(left) else ""
+                c = right[i] if i < len(right) else ""
+                lines.append(f"{a:<{name_w}}  {b:<{summary_w}}  {c}".rstrip())
+        lines.append(f"{len(self)} methods; each entry is a dict (name, summary, params: name, default, doc, "
+                     "min, max, integer, choices)")
+        return "\n".join(textwrap.shorten(line, width, placeholder="...") if len(line) > width else line
+                         for line in lines)
+
+    def __str__(self) -> str:
+        return self.format()
+
+    __repr__ = __str__
+
+
+def _default_text(value: Any) -> str:
+    """A parameter default as the table shows it: a choice's name, small integers exact, else 6 digits."""
+    if isinstance(value, str):
+        return value
+    x = float(value)
+    return _fmt(x) if x == int(x) and abs(x) < 1e6 else f"{x:.6g}"
+
+
+def methods() -> MethodTable:
+    """The registered methods, in registry order (the first is the default of :func:`minimize`).
+
+    Returns
+    -------
+    MethodTable
+        A list with one dict per method: ``name``, ``summary`` (one line), ``randomized``, ``tags`` (the
+        experiment lists it is in), ``paper_column`` and ``params``, a list of dicts (``name``,
+        ``default``, ``doc``, ``min``, ``max``, ``integer``, and ``choices`` for a choice parameter).
+        Printed, it is an aligned table of names, summaries and parameters with their defaults.
+    """
+    return MethodTable(_core.methods())
 
 
 def constraint_handling_names() -> list[str]:
@@ -320,6 +382,8 @@ def minimize(
         every method. It must cover the initial population (``pop_size`` evaluations).
     seed
         int, ``numpy.random.Generator`` or None (fresh entropy); the seed used is in ``result.seed``.
+    vectorized
+        ``fun`` takes a (D, S) array and returns S values, one call per population (see ``fun``).
     callback
         ``callback(intermediate_result)`` after every iteration (an OptimizeResult with x, fun, nit,
         nfev); returning True or raising StopIteration stops the run.
@@ -338,6 +402,12 @@ def minimize(
         Initial individuals: a (k, D) array (k <= pop_size) that replaces the first k random ones, a
         callable ``init(rng, n) -> (n, D)``, or ``"problem"`` for the problem's own
         ``initial_population(rng, n)``. They are evaluated as part of the initial population.
+    stopval
+        Stop at the first feasible point with ``f <= stopval`` (status STOPVAL_REACHED). None or
+        ``-inf``: off; NaN and ``+inf`` are refused.
+    max_time
+        Wall-clock limit in seconds, checked after every evaluation (status MAXTIME_REACHED; None or 0:
+        no limit).
     constraint_handling
         For problems with constraints, one of ``constraint_handling_names()``: ``"penalty"`` (static
         penalty), ``"deb"`` (Deb's feasibility rules), ``"epsilon"`` (Takahama & Sakai's ε-constraint
