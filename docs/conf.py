@@ -79,22 +79,43 @@ def write_folder_pages(src: Path, out_dir: Path) -> dict[Path, str]:
 FOLDER_PAGES = write_folder_pages(HERE, HERE / "_generated")
 
 
-def _folder_link(app, env, node, contnode):
-    if node.get("refdomain") not in (None, "", "std") or node.get("reftype") not in ("myst", "doc", "any"):
-        return None
-    target = node.get("reftarget", "")
-    here = Path(env.doc2path(node.get("refdoc", ""))).parent
-    folder = (here / target).resolve()
-    docname = FOLDER_PAGES.get(folder)
-    if docname is None:
-        return None
-    from sphinx.util.nodes import make_refnode
+from sphinx import addnodes  # noqa: E402
+from sphinx.transforms.post_transforms import SphinxPostTransform  # noqa: E402
+from sphinx.util.nodes import make_refnode  # noqa: E402
 
-    return make_refnode(app.builder, node["refdoc"], docname, None, contnode)
+
+class FolderLinks(SphinxPostTransform):
+    """A Markdown link to a folder of FOLDER_PAGES leads to that folder's page (before myst-parser's
+    own resolution, which knows documents only)."""
+
+    default_priority = 8
+
+    def run(self, **kwargs):
+        for node in list(self.document.findall(addnodes.pending_xref)):
+            if node.get("reftype") != "myst":
+                continue
+            refdoc = node.get("refdoc", self.env.docname)
+            folder = (Path(self.env.doc2path(refdoc)).parent / node["reftarget"]).resolve()
+            docname = FOLDER_PAGES.get(folder)
+            if docname is not None:
+                node.replace_self(make_refnode(self.app.builder, refdoc, docname, None, node[0].deepcopy()))
+
+
+def _title_tables(app, docname, source):
+    """A table page (a folder page's document) starts with its bold caption: that is its title."""
+    if not any(docname.startswith(Path(p).relative_to(HERE).as_posix() + "/") for p in FOLDER_PAGES):
+        return
+    text = source[0]
+    if text.lstrip().startswith("#"):
+        return
+    first, _, rest = text.lstrip().partition("\n")
+    caption = re.fullmatch(r"\*\*(.+)\*\*", first.strip())
+    source[0] = f"# {caption.group(1)}\n{rest}" if caption else f"# {Path(docname).name}\n\n{text}"
 
 
 def setup(app):
-    app.connect("missing-reference", _folder_link)
+    app.add_post_transform(FolderLinks)
+    app.connect("source-read", _title_tables)
 
 
 # -- API reference --------------------------------------------------------------------------------

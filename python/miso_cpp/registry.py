@@ -38,7 +38,19 @@ DEFAULT_METHOD: str = _METHODS[0]["name"]
 
 
 def tagged(tag: str, *, paper_order: bool = False) -> tuple[str, ...]:
-    """The registry names carrying ``tag``, in registry order or in the paper's column order."""
+    """The registry names carrying ``tag``.
+
+    Parameters
+    ----------
+    tag : str
+        ``paper``, ``ablation``, ``paper_best``, ``sota``, ``nlopt``, ``proposed`` or ``baseline``.
+    paper_order : bool
+        In the paper's column order rather than the registry's.
+
+    Returns
+    -------
+    tuple of str
+    """
     entries = [m for m in _METHODS if tag in m["tags"]]
     if paper_order:
         entries.sort(key=lambda m: m["paper_column"])

@@ -99,25 +99,35 @@ def signature_parameters(obj) -> list[str]:
     return names
 
 
+#: The namespaces whose functions and classes the check covers: the package's, its registry's and the
+#: experiment pipeline's.
+CHECKED_NAMESPACES = ("miso_cpp", "miso_cpp.registry", "miso_cpp.experiments")
+
+
 def _public_callables():
-    """Every function and class of ``miso_cpp.__all__`` whose signature Python can read (the C++ classes
-    bound by pybind11 describe themselves in their own docstrings)."""
+    """Every function and class of the ``__all__`` of :data:`CHECKED_NAMESPACES` whose signature Python
+    can read (the C++ classes bound by pybind11 describe themselves in their own docstrings)."""
+    import importlib
+
     out = []
-    for name in miso_cpp.__all__:
-        obj = getattr(miso_cpp, name)
-        if not callable(obj):
-            continue
-        try:
-            inspect.signature(obj)
-        except (TypeError, ValueError):
-            continue
-        out.append(pytest.param(obj, id=name))
+    for modname in CHECKED_NAMESPACES:
+        module = importlib.import_module(modname)
+        for name in module.__all__:
+            obj = getattr(module, name)
+            if not callable(obj):
+                continue
+            try:
+                inspect.signature(obj)
+            except (TypeError, ValueError):
+                continue
+            out.append(pytest.param(obj, id=f"{modname}.{name}"))
     return out
 
 
 def test_the_check_covers_minimize_and_optimizer():
-    ids = {p.id for p in _public_callables()}
-    assert {"minimize", "Optimizer", "methods", "classic", "cec2017", "engineering"} <= ids
+    ids = {p.id.rpartition(".")[2] for p in _public_callables()}
+    assert {"minimize", "Optimizer", "methods", "classic", "cec2017", "engineering", "make_grid", "run_grid",
+            "tagged"} <= ids
 
 
 @pytest.mark.parametrize("obj", _public_callables())

@@ -55,7 +55,18 @@ MAX_RUNS = 1_000_000
 
 
 def expand_problems(specs: str | Iterable[str]) -> list[str]:
-    """Canonical problem keys of one spec or a list of specs, in order, without duplicates."""
+    """Canonical problem keys of one spec or a list of specs, in order, without duplicates.
+
+    Parameters
+    ----------
+    specs : str or iterable of str
+        Problem specs such as ``cec2022:F1-F12:10``, ``cec2017:all:30``, ``engineering:all``, ``uav``,
+        ``classic:sphere:10``.
+
+    Returns
+    -------
+    list of str
+    """
     if isinstance(specs, str):
         specs = [specs]
     keys: list[str] = []
@@ -70,7 +81,18 @@ def problem_info(key: str) -> ProblemInfo:
 
 
 def make_problem(key: str) -> tuple[Any, dict[str, Any]]:
-    """Build the problem of a canonical key: (problem object, extra minimize() keywords)."""
+    """Build the problem of a canonical key.
+
+    Parameters
+    ----------
+    key : str
+        A key :func:`expand_problems` returns, e.g. ``cec2022:F1:10``.
+
+    Returns
+    -------
+    tuple
+        The problem object and the extra :func:`miso_cpp.minimize` keywords its suite needs.
+    """
     info = key_info(key)
     return get_suite(info.suite).build(info)
 
@@ -92,6 +114,19 @@ def run_seed(base_seed: int, problem: str, run: int) -> int:
     The algorithm is deliberately not part of the key: run r of every algorithm on a problem
     gets the same seed (common random numbers), so paired comparisons see the same luck in the
     shared parts (e.g. UAV's feasible start), and one run is redone alone from (base, problem, r).
+
+    Parameters
+    ----------
+    base_seed : int
+        The grid's base seed (>= 0).
+    problem : str
+        The problem key.
+    run : int
+        The run index (>= 0).
+
+    Returns
+    -------
+    int
     """
     if isinstance(base_seed, bool) or not isinstance(base_seed, (int, np.integer)) or base_seed < 0:
         raise ValueError(f"base seed must be a non-negative integer, got {base_seed!r}")
@@ -237,7 +272,27 @@ def canonical_params(params: dict[str, Any] | None) -> str:
 
 @dataclasses.dataclass(frozen=True)
 class Task:
-    """One complete run: algorithm x problem x budget x run index (picklable: plain values only)."""
+    """One complete run: algorithm x problem x budget x run index (picklable: plain values only).
+
+    Parameters
+    ----------
+    algorithm : str
+        A registered method.
+    problem : str
+        A problem key.
+    run : int
+        The run index; the seed is :func:`run_seed` ``(base_seed, problem, run)``.
+    base_seed : int
+        The grid's base seed.
+    pop_size, max_iter, max_evals
+        N, T and the strict evaluation budget (0: none), as in :func:`miso_cpp.minimize`.
+    params : str
+        The algorithm's parameters as JSON.
+    constraint_handling : str
+        As in :func:`miso_cpp.minimize`.
+    record_diagnostics : bool
+        Store diversity, I_C and exploration per iteration.
+    """
 
     algorithm: str
     problem: str
@@ -290,8 +345,31 @@ def make_grid(
 ) -> list[Task]:
     """Every (algorithm, problem, run) task of a grid, problems outermost.
 
-    ``params`` maps an algorithm name to its parameters. ``run_indices`` selects single runs
-    (e.g. ``[7]`` to redo run 7 alone; it gets the same seed as inside the full grid).
+    Parameters
+    ----------
+    algorithms : sequence of str
+        Registered method names (case-insensitive).
+    problems : str or sequence of str
+        Problem specs (:func:`expand_problems`).
+    runs : int
+        Independent runs per algorithm and problem.
+    run_indices : sequence of int, optional
+        Only these runs (e.g. ``[7]`` to redo run 7 alone; it gets the same seed as inside the full
+        grid).
+    base_seed : int
+        Run r of a problem gets :func:`run_seed` ``(base_seed, problem, r)``.
+    pop_size, max_iter, max_evals
+        N, T and the strict evaluation budget, as in :func:`miso_cpp.minimize`.
+    params : dict, optional
+        Maps an algorithm name to its parameters, e.g. ``{"MISO": {"branch_test": "q"}}``.
+    constraint_handling : str
+        As in :func:`miso_cpp.minimize`.
+    record_diagnostics : bool
+        Store diversity, I_C and exploration per iteration (for the Figs. 5-6 plots).
+
+    Returns
+    -------
+    list of Task
     """
     from miso_cpp import method_names
 

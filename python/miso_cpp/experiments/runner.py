@@ -113,8 +113,17 @@ def _stop_processes(pool: ProcessPoolExecutor) -> None:
 def run_task(task: Task, minimize: Callable[..., Any] | None = None) -> dict[str, Any]:
     """Run one task and return its record (what the store keeps).
 
-    ``minimize`` stands in for :func:`miso_cpp.minimize` (tests drive the pipeline with a tiny
-    optimizer); it gets the same arguments.
+    Parameters
+    ----------
+    task : Task
+        The run.
+    minimize : callable, optional
+        Stands in for :func:`miso_cpp.minimize` (tests drive the pipeline with a tiny optimizer); it
+        gets the same arguments.
+
+    Returns
+    -------
+    dict
     """
     import json
 
@@ -301,10 +310,34 @@ def run_grid(
 ) -> GridSummary:
     """Run the tasks not yet in ``store`` and store each as soon as it finishes.
 
-    ``executor`` is a name from :data:`EXECUTORS` or any concurrent.futures Executor.
+    Parameters
+    ----------
+    tasks : sequence of Task
+        The grid (:func:`make_grid`).
+    store : ResultStore or str
+        The results store, or the path of its SQLite file.
+    executor : str or concurrent.futures.Executor
+        A name from :data:`EXECUTORS` or any Executor.
+    workers : int, optional
+        Parallel runs (default: every core).
+    scheduler : str, optional
+        A dask scheduler address (with ``executor="dask"``).
+    progress : bool
+        A progress bar on a terminal, a line every 10 % or 30 s in a log.
+    on_result : callable, optional
+        Called with each run's record once it is stored.
+    validate : bool
+        Check every task first (:func:`~miso_cpp.experiments.grid.validate_tasks`), so that a bad
+        parameter or problem is reported before any run is spent (the command line always does).
+
+    Returns
+    -------
+    GridSummary
+        The counts ``total``, ``skipped``, ``ran`` and ``stored``.
+
+    Notes
+    -----
     An exception raised by a run stops the grid (after storing what finished) and propagates.
-    ``validate`` checks every task first (:func:`grid.validate_tasks`), so that a bad parameter or
-    problem is reported before any run is spent (the command line always does).
     On Ctrl-C (KeyboardInterrupt) no further run starts and every finished run is stored: a
     process pool's workers are stopped at once (their runs in progress are abandoned), a thread
     pool's runs in progress are finished and stored (a second Ctrl-C abandons them); then the

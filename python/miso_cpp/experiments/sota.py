@@ -5,10 +5,12 @@ the methods spend different numbers of evaluations (SO 15 030, AO 30 000, ...). 
 methods the field actually uses — L-SHADE, jSO, CMA-ES (IPOP) and NLopt's global methods — and runs
 every method under three protocols:
 
-``paper``        N = 30, T = 500 iterations, each method spending what its own loop spends;
-``equal``        every method exactly 15 030 evaluations (SO's and MISO's cost under the paper's protocol);
-``competition``  the competitions' own budgets: CEC2017 10 000·D, CEC2022 200 000 (D = 10) and 1 000 000
-                 (D = 20).
+``paper``
+    N = 30, T = 500 iterations, each method spending what its own loop spends;
+``equal``
+    every method exactly 15 030 evaluations (SO's and MISO's cost under the paper's protocol);
+``competition``
+    the competitions' own budgets: CEC2017 10 000·D, CEC2022 200 000 (D = 10) and 1 000 000 (D = 20).
 
 Each (protocol, suite, D) is one :class:`~miso_cpp.experiments.reproduce.Plan` with its own results store
 under ``out/<protocol>/<suite>_d<D>/`` (so tables never mix budgets), reproduced with the common pipeline.

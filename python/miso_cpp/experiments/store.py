@@ -97,8 +97,17 @@ def _real(v: Any) -> float | None:
 class ResultStore:
     """A SQLite results file (created on first use).
 
-    ``readonly=True`` opens an existing file for reading only (``report``, ``plot``, ``export``):
-    it works on a file or a directory that cannot be written. Every error names the file.
+    Parameters
+    ----------
+    path : str or path
+        The SQLite file.
+    readonly : bool
+        Open an existing file for reading only (``report``, ``plot``, ``export``): it works on a file
+        or a directory that cannot be written.
+
+    Notes
+    -----
+    Every error names the file.
     """
 
     def __init__(self, path: str | Path, *, readonly: bool = False) -> None:

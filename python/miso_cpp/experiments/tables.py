@@ -1,15 +1,15 @@
 """The paper's tables from stored runs, in Markdown, CSV and LaTeX.
 
-=========================  ==========================================================
-paper                      function here
-=========================  ==========================================================
-Tables 4-8 (Ave/Std, W|T|L) :func:`results_table` (one per suite and dimension)
-Tables 9-13 (p-values)      :func:`pvalue_table`
-Table 14 (+/=/- counts)     :func:`counts_table`
-Table 15 (Friedman ranks)   :func:`friedman_table`
-Table 16 (SO vs MISO time)  :func:`time_table`
-Tables 17-23 (per problem)  :func:`application_table`
-=========================  ==========================================================
+============================  ==========================================================
+paper                         function here
+============================  ==========================================================
+Tables 4-8 (Ave/Std, W|T|L)   :func:`results_table` (one per suite and dimension)
+Tables 9-13 (p-values)        :func:`pvalue_table`
+Table 14 (+/=/- counts)       :func:`counts_table`
+Table 15 (Friedman ranks)     :func:`friedman_table`
+Table 16 (SO vs MISO time)    :func:`time_table`
+Tables 17-23 (per problem)    :func:`application_table`
+============================  ==========================================================
 
 :func:`build_report` makes all that apply to the stored runs; :func:`paper_comparison` puts
 our values next to the paper's (the CSV transcriptions shipped in ``miso_cpp/data/paper``).
