@@ -12,7 +12,8 @@ from pathlib import Path
 
 from miso_cpp.experiments import ResultStore, make_grid, plots, run_grid
 
-store_path = Path(tempfile.mkdtemp()) / "runs.sqlite"
+workdir = tempfile.TemporaryDirectory()  # the store of this example, removed at its end
+store_path = Path(workdir.name) / "runs.sqlite"
 problems = ["cec2022:F1:10", "cec2022:F4:10", "cec2022:F6:10", "cec2022:F9:10"]
 tasks = make_grid(["MISO", "SO", "GWO", "AVOA"], problems, runs=5, max_iter=100)
 summary = run_grid(tasks, store_path, executor="serial", progress=False)
@@ -26,3 +27,4 @@ fig = plots.convergence(store, runs, title="Convergence on CEC2022, D = 10")
 # The final error of every run, per function:
 fig = plots.boxplots(runs, title="Final errors on CEC2022, D = 10")
 store.close()
+workdir.cleanup()

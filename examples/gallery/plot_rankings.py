@@ -12,7 +12,8 @@ from pathlib import Path
 
 from miso_cpp.experiments import ResultStore, make_grid, plots, run_grid
 
-store_path = Path(tempfile.mkdtemp()) / "runs.sqlite"
+workdir = tempfile.TemporaryDirectory()  # the store of this example, removed at its end
+store_path = Path(workdir.name) / "runs.sqlite"
 methods = ["MISO", "SO", "GWO", "CSA", "AVOA"]
 suites = ["cec2022:F1-F5:10", "cec2022:F1-F5:20"]
 tasks = make_grid(methods, suites, runs=3, max_iter=60)
@@ -32,3 +33,4 @@ fig = plots.ranking_sankey(cec, title="Friedman ranking on CEC2022 across dimens
 # The engineering problems, one axis each:
 fig = plots.radar(runs[~runs["problem"].str.startswith("cec")], title="Friedman rank per engineering problem")
 store.close()
+workdir.cleanup()

@@ -12,7 +12,8 @@ from pathlib import Path
 
 from miso_cpp.experiments import ResultStore, make_grid, plots, run_grid
 
-store_path = Path(tempfile.mkdtemp()) / "runs.sqlite"
+workdir = tempfile.TemporaryDirectory()  # the store of this example, removed at its end
+store_path = Path(workdir.name) / "runs.sqlite"
 methods = ["MISO", "SO", "LSHADE", "jSO", "CMAES"]
 tasks = make_grid(methods, "cec2022:F1-F12:10", runs=2, max_iter=None, max_evals=6000)
 run_grid(tasks, store_path, executor="serial", progress=False)
@@ -26,3 +27,4 @@ fig = plots.ecdf_targets(store, runs, title="ECDF on CEC2022, D = 10, 6000 evalu
 fig = plots.convergence_evaluations(store, runs, ["cec2022:F1:10", "cec2022:F4:10", "cec2022:F6:10",
                                                   "cec2022:F10:10"], title="Convergence at equal budgets")
 store.close()
+workdir.cleanup()
