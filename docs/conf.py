@@ -13,6 +13,9 @@ import sys
 from pathlib import Path
 
 import miso_cpp
+from sphinx import addnodes
+from sphinx.transforms.post_transforms import SphinxPostTransform
+from sphinx.util.nodes import make_refnode
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE / "api"))
@@ -37,9 +40,8 @@ extensions = [
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 root_doc = "index"
-# Generated pages (API stubs, the gallery) live beside the sources and are git-ignored.
-exclude_patterns = ["**/README.md", "auto_examples/*.ipynb", "auto_examples/*.py",
-                    "auto_examples/*.zip", "auto_examples/*.md5", "auto_examples/*.codeobj.json"]
+# The generated pages (docs/api/generated, docs/_generated, the gallery's docs/auto_examples) live
+# beside the sources and are git-ignored.
 
 # -- Markdown pages -------------------------------------------------------------------------------
 myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence"]
@@ -77,11 +79,6 @@ def write_folder_pages(src: Path, out_dir: Path) -> dict[Path, str]:
 
 
 FOLDER_PAGES = write_folder_pages(HERE, HERE / "_generated")
-
-
-from sphinx import addnodes  # noqa: E402
-from sphinx.transforms.post_transforms import SphinxPostTransform  # noqa: E402
-from sphinx.util.nodes import make_refnode  # noqa: E402
 
 
 class FolderLinks(SphinxPostTransform):
@@ -127,7 +124,6 @@ autodoc_inherit_docstrings = False
 numpydoc_show_class_members = False
 numpydoc_class_members_toctree = False
 numpydoc_attributes_as_param_list = False
-numpydoc_xref_param_type = False
 
 # -- Gallery --------------------------------------------------------------------------------------
 sphinx_gallery_conf = {
