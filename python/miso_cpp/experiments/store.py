@@ -128,14 +128,26 @@ class ResultStore:
             try:
                 self._db = db
                 db.execute("PRAGMA foreign_keys=ON")
+                # Nothing is written into a file that is neither empty nor a results store (not even
+                # its journal mode): it is recognised first, by reading only.
                 self._check_foreign()
                 db.execute("PRAGMA journal_mode=WAL")
                 db.execute("PRAGMA synchronous=FULL")
-                db.executescript(_SCHEMA)
-                # Opening for writing must fail now, not after the first run: take the write lock once.
+                # The schema and its version are created in one write transaction, so that processes
+                # opening a new store at once see either nothing or all of it; the check runs again
+                # inside the transaction, since another process may have created it meanwhile. Taking
+                # the write lock here also makes opening for writing fail now, not after the first run.
                 db.execute("BEGIN IMMEDIATE")
-                db.execute("UPDATE meta SET value = value WHERE name = 'schema_version'")
-                db.execute("ROLLBACK")
+                try:
+                    if self._check_foreign() == "empty":
+                        for statement in _SCHEMA.split(";"):
+                            if statement.strip():
+                                db.execute(statement)
+                    db.execute("INSERT OR IGNORE INTO meta VALUES ('schema_version', ?)", (str(SCHEMA_VERSION),))
+                    db.execute("COMMIT")
+                except BaseException:
+                    db.execute("ROLLBACK")
+                    raise
             except BaseException:
                 db.close()
                 raise
@@ -162,26 +174,35 @@ class ResultStore:
         self._db = db
         return db
 
-    def _check_foreign(self) -> None:
-        """A non-empty SQLite file that is not a results store is not written into."""
+    def _check_foreign(self) -> str:
+        """``"empty"`` for a file without tables, ``"store"`` for a results store; a ValueError naming
+        the file for anything else (another program's database), before anything is written to it.
+
+        A results store is recognised by its meta table holding a schema version and by the columns
+        of its runs table, so a database that merely has a table called ``runs`` is not one."""
         names = {r[0] for r in self._db.execute("SELECT name FROM sqlite_master WHERE type='table'")}
-        if names and "runs" not in names:
-            raise ValueError(f"{self.path} is an SQLite database but not a results store "
-                             f"(its tables are {', '.join(sorted(names))})")
+        if not names:
+            return "empty"
+        problem = None
+        if not {"meta", "runs", "curves", "diagnostics"} <= names:
+            problem = f"its tables are {', '.join(sorted(names))}"
+        else:
+            columns = {r[1] for r in self._db.execute("PRAGMA table_info(runs)")}
+            meta_columns = {r[1] for r in self._db.execute("PRAGMA table_info(meta)")}
+            if not set(RUN_COLUMNS) <= columns or not {"name", "value"} <= meta_columns:
+                problem = "its tables runs and meta do not have the columns of a results store"
+        if problem is not None:
+            raise ValueError(f"{self.path} is an SQLite database but not a results store ({problem}); "
+                             "it is left unchanged: use a new file or an existing results store")
+        return "store"
 
     def _check_schema(self) -> None:
-        self._check_foreign()
-        names = {r[0] for r in self._db.execute("SELECT name FROM sqlite_master WHERE type='table'")}
-        missing = {"meta", "runs", "curves", "diagnostics"} - names
-        if missing:
-            raise ValueError(f"{self.path} is not a complete results store (missing tables: "
-                             f"{', '.join(sorted(missing))})")
+        if self._check_foreign() == "empty":
+            raise ValueError(f"{self.path} is not a results store (it has no tables)")
         row = self._db.execute("SELECT value FROM meta WHERE name='schema_version'").fetchone()
         if row is None:
-            if self.readonly:
-                raise ValueError(f"{self.path} is not a results store (no schema version)")
-            self._db.execute("INSERT INTO meta VALUES ('schema_version', ?)", (str(SCHEMA_VERSION),))
-        elif int(row[0]) != SCHEMA_VERSION:
+            raise ValueError(f"{self.path} is not a results store (no schema version)")
+        if int(row[0]) != SCHEMA_VERSION:
             raise ValueError(f"{self.path} has schema version {row[0]}, this library writes {SCHEMA_VERSION}")
 
     @contextlib.contextmanager
