@@ -70,6 +70,79 @@ bool real_dtype(const ::py::object& a) {
     return kind == "f" || kind == "i" || kind == "u";
 }
 
+/// The objective's value at one point: a real number (float, int, numpy real scalar, a
+/// numbers.Real such as Fraction) or a one-element array of a real dtype. Everything else
+/// (None, bool, str, complex, objects) is refused with the type named, rather than converted.
+double objective_value(const ::py::object& r) {
+    PyObject* p = r.ptr();
+    if (PyFloat_Check(p)) return PyFloat_AS_DOUBLE(p);  // float and numpy.float64
+    auto refuse = [&](const std::string& what) {
+        return std::invalid_argument("the objective must return a real scalar (a float or int), got " + what);
+    };
+    if (PyBool_Check(p)) throw refuse("bool");
+    if (PyLong_Check(p)) {
+        const double v = PyLong_AsDouble(p);
+        if (v == -1.0 && PyErr_Occurred()) {
+            PyErr_Clear();
+            throw refuse("an int too large for a double");
+        }
+        return v;
+    }
+    if (::py::isinstance(r, numpy().attr("ndarray")) || ::py::isinstance(r, numpy().attr("generic"))) {
+        if (!real_dtype(r))
+            throw refuse(type_name(r) + " of dtype " + std::string(::py::str(r.attr("dtype"))));
+        if (r.attr("size").cast<::py::ssize_t>() != 1)
+            throw refuse("an array of shape " + shape_of(r));
+        return ::py::cast<Array>(r).data()[0];
+    }
+    static ::py::object* real = new ::py::object(::py::module_::import("numbers").attr("Real"));
+    if (::py::isinstance(r, *real)) return ::py::float_(r).cast<double>();
+    throw refuse(type_name(r));
+}
+
+/// The objective's values for a population of n points: an array-like of n real numbers,
+/// shape (n,) — or (n, 1) or (1, n), which scipy's vectorized objectives may return too. The rule
+/// is numpy's dtype: int, unsigned or float. Object arrays are refused whatever they hold (numpy
+/// itself does not treat them as numbers), and so is a sequence with a bool among its numbers
+/// (numpy would promote [True, 2.0] to floats). `source` begins the messages ("the objective
+/// returned", "tell(): f is").
+void objective_values(const ::py::object& r, Eigen::Ref<Vec> f, const std::string& source) {
+    const auto n = static_cast<::py::ssize_t>(f.size());
+    const std::string expected = "(" + std::to_string(n) + ",) (or (" + std::to_string(n) + ", 1), (1, " +
+                                 std::to_string(n) + "))";
+    ::py::object a;
+    try {
+        a = numpy().attr("asarray")(r);
+    } catch (::py::error_already_set&) {
+        throw std::invalid_argument(source + " " + type_name(r) +
+                                    ", which is not an array; expected an array of shape " + expected);
+    }
+    if (!real_dtype(a))
+        throw std::invalid_argument(source + " " +
+                                    (::py::isinstance(r, numpy().attr("ndarray")) ? std::string("an array")
+                                                                                  : type_name(r)) +
+                                    " of dtype " + std::string(::py::str(a.attr("dtype"))) +
+                                    "; expected real numbers (float or int) of shape " + expected);
+    if (!::py::isinstance(r, numpy().attr("ndarray"))) {
+        const ::py::object bool_type = numpy().attr("bool_");
+        for (const ::py::handle item : numpy().attr("asarray")(r, ::py::arg("dtype") = "object").attr("ravel")())
+            if (PyBool_Check(item.ptr()) || ::py::isinstance(item, bool_type))
+                throw std::invalid_argument(source + " " + type_name(r) +
+                                            " with a bool among its values; expected real numbers (float or int)");
+    }
+    const ::py::tuple shape = a.attr("shape");
+    const auto dim = [&](std::size_t i) { return shape[i].cast<::py::ssize_t>(); };
+    const bool ok = (shape.size() == 1 && dim(0) == n) ||
+                    (shape.size() == 2 && ((dim(0) == n && dim(1) == 1) || (dim(0) == 1 && dim(1) == n))) ||
+                    (shape.size() == 0 && n == 1);
+    if (!ok)
+        throw std::invalid_argument(source + " an array of shape " + shape_of(a) +
+                                    " for a population of " + std::to_string(n) +
+                                    " points; expected an array of shape " + expected);
+    Array values = ::py::cast<Array>(a);
+    for (Index j = 0; j < f.size(); ++j) f[j] = values.data()[j];
+}
+
 /// A Python objective seen as a miso::Problem. The GIL is taken for each call, so a run can
 /// release it; thread_safe() is false so nothing calls it concurrently.
 class PyProblem final : public Problem {
@@ -101,7 +174,7 @@ public:
         }
         ::py::gil_scoped_acquire gil;
         ::py::object r = m_fun(to_array(x));
-        return scalar_of(r);
+        return objective_value(r);
     }
 
     void evaluate_batch(const Eigen::Ref<const Mat>& X, Eigen::Ref<Vec> f) const override {
@@ -112,72 +185,10 @@ public:
         ::py::gil_scoped_acquire gil;
         Array points = rows_array(X);  // (n, D)
         ::py::object r = m_mode == Mode::batch ? m_fun(points) : m_fun(points.attr("T"));
-        values_of(r, f);
+        objective_values(r, f, "the objective returned");
     }
 
 private:
-    /// The objective's value at one point: a real number (float, int, numpy real scalar, a
-    /// numbers.Real such as Fraction) or a one-element array of a real dtype. Everything else
-    /// (None, bool, str, complex, objects) is refused with the type named, rather than converted.
-    static double scalar_of(const ::py::object& r) {
-        PyObject* p = r.ptr();
-        if (PyFloat_Check(p)) return PyFloat_AS_DOUBLE(p);  // float and numpy.float64
-        auto refuse = [&](const std::string& what) {
-            return std::invalid_argument("the objective must return a real scalar (a float or int), got " + what);
-        };
-        if (PyBool_Check(p)) throw refuse("bool");
-        if (PyLong_Check(p)) {
-            const double v = PyLong_AsDouble(p);
-            if (v == -1.0 && PyErr_Occurred()) {
-                PyErr_Clear();
-                throw refuse("an int too large for a double");
-            }
-            return v;
-        }
-        if (::py::isinstance(r, numpy().attr("ndarray")) || ::py::isinstance(r, numpy().attr("generic"))) {
-            if (!real_dtype(r))
-                throw refuse(type_name(r) + " of dtype " + std::string(::py::str(r.attr("dtype"))));
-            if (r.attr("size").cast<::py::ssize_t>() != 1)
-                throw refuse("an array of shape " + shape_of(r));
-            return ::py::cast<Array>(r).data()[0];
-        }
-        static ::py::object* real = new ::py::object(::py::module_::import("numbers").attr("Real"));
-        if (::py::isinstance(r, *real)) return ::py::float_(r).cast<double>();
-        throw refuse(type_name(r));
-    }
-
-    /// The objective's values for a population of n points: an array-like of n real numbers,
-    /// shape (n,) — or (n, 1) or (1, n), which scipy's vectorized objectives may return too.
-    static void values_of(const ::py::object& r, Eigen::Ref<Vec> f) {
-        const auto n = static_cast<::py::ssize_t>(f.size());
-        const std::string expected = "(" + std::to_string(n) + ",) (or (" + std::to_string(n) + ", 1), (1, " +
-                                     std::to_string(n) + "))";
-        ::py::object a;
-        try {
-            a = numpy().attr("asarray")(r);
-        } catch (::py::error_already_set&) {
-            throw std::invalid_argument("the objective returned " + type_name(r) +
-                                        ", which is not an array; expected an array of shape " + expected);
-        }
-        if (!real_dtype(a))
-            throw std::invalid_argument("the objective returned " +
-                                        (::py::isinstance(r, numpy().attr("ndarray")) ? std::string("an array")
-                                                                                      : type_name(r)) +
-                                        " of dtype " + std::string(::py::str(a.attr("dtype"))) +
-                                        "; expected real numbers (float or int) of shape " + expected);
-        const ::py::tuple shape = a.attr("shape");
-        const auto dim = [&](std::size_t i) { return shape[i].cast<::py::ssize_t>(); };
-        const bool ok = (shape.size() == 1 && dim(0) == n) ||
-                        (shape.size() == 2 && ((dim(0) == n && dim(1) == 1) || (dim(0) == 1 && dim(1) == n))) ||
-                        (shape.size() == 0 && n == 1);
-        if (!ok)
-            throw std::invalid_argument("the objective returned an array of shape " + shape_of(a) +
-                                        " for a population of " + std::to_string(n) +
-                                        " points; expected an array of shape " + expected);
-        Array values = ::py::cast<Array>(a);
-        for (Index j = 0; j < f.size(); ++j) f[j] = values.data()[j];
-    }
-
     ::py::object m_fun;
     Vec m_lower, m_upper;
     Mode m_mode;
@@ -528,6 +539,21 @@ void bind_core(::py::module_& m) {
             ::py::arg("x"), "values of the inequality constraints g(x) (feasible when all <= 0)")
         .def("__repr__", [](const Problem& p) { return "<miso_cpp Problem " + p.name() + " dim=" + std::to_string(p.dim()) + ">"; });
 
+    m.def(
+        "objective_value", [](const ::py::object& r) { return objective_value(r); }, ::py::arg("value"),
+        "one objective value as a float, by the rule every Python objective obeys (a real number; None, bool, "
+        "str, complex and objects are refused with a ValueError naming the type)");
+    m.def(
+        "objective_values",
+        [](const ::py::object& r, Index n, const std::string& source) {
+            if (n < 0) throw std::invalid_argument("n must be >= 0, got " + std::to_string(n));
+            Vec f(n);
+            objective_values(r, f, source);
+            return to_array(f);
+        },
+        ::py::arg("values"), ::py::arg("n"), ::py::arg("source") = "the objective returned",
+        "n objective values as a float array of shape (n,), by the rule every batch objective obeys "
+        "(an array-like of a real dtype, shape (n,), (n, 1) or (1, n))");
     m.def(
         "callable_problem",
         [](::py::object fun, const Array& lower, const Array& upper, const std::string& mode, const std::string& name) {

@@ -14,6 +14,12 @@ libraries is a dependency:
 
 Objects with ``lower``, ``upper`` and ``evaluate_batch`` (this package's own convention) and the
 C++ problems are handled by :mod:`miso_cpp.optimize` itself.
+
+The values these objects return obey the one rule of every objective (``_core.objective_value``
+for one point, ``_core.objective_values`` for a batch, both in bindings/bind_core.cpp): real
+numbers only; None, bools, strings (even ``'0.5'``), complex numbers and object arrays are refused
+with a ValueError naming what was returned. Bounds are real numbers too, with both of a pair
+present and of one length.
 """
 
 from __future__ import annotations
@@ -23,6 +29,8 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
+from . import _core
 
 __all__ = ["Foreign", "adapt", "is_foreign", "checked_batch", "checked_vectorized"]
 
@@ -51,35 +59,50 @@ def _n_or_zero(obj: Any, name: str) -> int:
         return 0
 
 
-def _point(fun: Callable[[np.ndarray], Any]) -> Callable[[np.ndarray], float]:
-    return lambda x: float(fun(x))
-
-
-def _pygmo_fitness(obj: Any) -> Callable[[np.ndarray], float]:
+def _pygmo_fitness(obj: Any, name: str) -> Callable[[np.ndarray], float]:
     def fitness(x: np.ndarray) -> float:
-        out = np.asarray(obj.fitness(x), dtype=float).reshape(-1)
-        if out.size != 1:
-            raise ValueError(f"fitness(x) of {type(obj).__name__} returned {out.size} values; expected [f]")
-        return float(out[0])
+        out = obj.fitness(x)
+        if np.size(out) != 1:
+            raise ValueError(f"fitness(x) of {name} returned {np.size(out)} values; expected [f]")
+        return float(_core.objective_values(out, 1, f"fitness(x) of {name} returned")[0])
 
     return fitness
 
 
+#: The attribute pairs that hold a problem object's bounds, each in the conventions above.
+_BOUND_PAIRS = (("lower_bounds", "upper_bounds"), ("lower", "upper"), ("lb", "ub"))
+
+
+def _check_bound_pairs(obj: Any, name: str) -> None:
+    """One bound of a pair without the other is a mistake, not a different convention."""
+    for owner, prefix in ((obj, ""), (getattr(obj, "bounds", None), "bounds.")):
+        if owner is None:
+            continue
+        for lo_name, hi_name in _BOUND_PAIRS:
+            has_lo, has_hi = hasattr(owner, lo_name), hasattr(owner, hi_name)
+            if has_lo != has_hi:
+                there, missing = (lo_name, hi_name) if has_lo else (hi_name, lo_name)
+                raise ValueError(f"{name} has {prefix}{there} but no {prefix}{missing}: a problem object needs "
+                                 "both its lower and its upper bounds")
+
+
 def adapt(obj: Any) -> Foreign | None:
     """The :class:`Foreign` view of ``obj``, or None when ``obj`` is none of the recognised kinds."""
-    from . import _core
-
-    if isinstance(obj, _core.Problem) or hasattr(obj, "evaluate_batch") or isinstance(obj, type):
+    if isinstance(obj, _core.Problem) or isinstance(obj, type):
         return None
     name = type(obj).__name__
+    if callable(obj) or hasattr(obj, "evaluate_batch"):
+        _check_bound_pairs(obj, name)
+    if hasattr(obj, "evaluate_batch"):
+        return None
     if _has(obj, "lower_bounds", "upper_bounds", "number_of_variables") and callable(obj):
         if _n_or_zero(obj, "number_of_constraints") > 0:
             raise ValueError(f"{getattr(obj, 'id', name)} has constraints; constrained COCO suites are not supported")
         if _n_or_zero(obj, "number_of_objectives") > 1:
             raise ValueError(f"{getattr(obj, 'id', name)} is multi-objective; minimize is single-objective")
-        lo, hi = obj.lower_bounds, obj.upper_bounds
+        lo, hi = _bound_arrays(obj, "lower_bounds", "upper_bounds", name)
         _check_dim(lo, hi, int(obj.number_of_variables), "number_of_variables", name)
-        return Foreign(_point(obj), "point", _arr(lo), _arr(hi), str(getattr(obj, "id", name)), "cocoex")
+        return Foreign(obj, "point", lo, hi, str(getattr(obj, "id", name)), "cocoex")
     meta = getattr(obj, "meta_data", None)
     bnds = getattr(obj, "bounds", None)
     if meta is not None and bnds is not None and _has(bnds, "lb", "ub") and callable(obj):
@@ -89,22 +112,26 @@ def adapt(obj: Any) -> Foreign | None:
                 f"{getattr(meta, 'name', name)} is a maximisation problem ({kind}); minimize minimises: wrap it as "
                 "lambda x: -problem(x) with bounds=scipy.optimize.Bounds(problem.bounds.lb, problem.bounds.ub)"
             )
-        _check_dim(bnds.lb, bnds.ub, int(getattr(meta, "n_variables", np.size(bnds.lb))), "meta_data.n_variables", name)
+        lo, hi = _bound_arrays(bnds, "lb", "ub", name, "bounds.")
+        _check_dim(lo, hi, int(getattr(meta, "n_variables", lo.size)), "meta_data.n_variables", name)
         label = f"{getattr(meta, 'name', name)}_i{getattr(meta, 'instance', '')}_d{getattr(meta, 'n_variables', '')}"
-        return Foreign(_ioh_batch(obj), "batch", _arr(bnds.lb), _arr(bnds.ub), label, "ioh")
+        return Foreign(_ioh_batch(obj, label), "batch", lo, hi, label, "ioh")
     if _has(obj, "get_bounds", "fitness"):
         for attr, what in (("get_nobj", "objectives"), ("get_nec", "equality constraints"),
                            ("get_nic", "inequality constraints")):
             n = _n_or_zero(obj, attr)
             if (attr == "get_nobj" and n > 1) or (attr != "get_nobj" and n > 0):
                 raise ValueError(f"{name} has {n} {what}; only single-objective box-bounded pygmo problems are supported")
-        lo, hi = obj.get_bounds()
-        return Foreign(_pygmo_fitness(obj), "point", _arr(lo), _arr(hi), str(getattr(obj, "get_name", lambda: name)()),
-                       "pygmo")
+        bounds = obj.get_bounds()
+        if not isinstance(bounds, (tuple, list)) or len(bounds) != 2:
+            raise ValueError(f"get_bounds() of {name} must return (lb, ub), got {bounds!r}")
+        lo, hi = _pair(bounds[0], bounds[1], "get_bounds()[0]", "get_bounds()[1]", name)
+        label = str(getattr(obj, "get_name", lambda: name)())
+        return Foreign(_pygmo_fitness(obj, label), "point", lo, hi, label, "pygmo")
     for lo_name, hi_name in (("lower", "upper"), ("lb", "ub")):
         if _has(obj, lo_name, hi_name) and callable(obj):
-            lo, hi = getattr(obj, lo_name), getattr(obj, hi_name)
-            return Foreign(_point(obj), "point", _arr(lo), _arr(hi), str(getattr(obj, "name", name)), lo_name)
+            lo, hi = _bound_arrays(obj, lo_name, hi_name, name)
+            return Foreign(obj, "point", lo, hi, str(getattr(obj, "name", name)), lo_name)
     return None
 
 
@@ -127,39 +154,49 @@ def bounds_for(foreign: Foreign, bounds: Any, parse: Callable[[Any], tuple[np.nd
     return lo, hi
 
 
-def _arr(v: Any) -> np.ndarray:
-    return np.array(v, dtype=float).reshape(-1)
+def _arr(v: Any, what: str, name: str) -> np.ndarray:
+    try:
+        raw = np.asarray(v)
+    except (TypeError, ValueError):
+        raw = None
+    if raw is None or raw.dtype.kind not in "iuf":
+        raise ValueError(f"{name}: {what} must be real numbers, got {v!r}")
+    return raw.astype(float).reshape(-1)
 
 
-def _check_dim(lo: Any, hi: Any, n: int, what: str, name: str) -> None:
-    if np.size(lo) != n or np.size(hi) != n:
-        raise ValueError(f"{name}: {what} = {n} but the bounds have {np.size(lo)} and {np.size(hi)} entries")
+def _pair(lo: Any, hi: Any, lo_name: str, hi_name: str, name: str) -> tuple[np.ndarray, np.ndarray]:
+    """The two bound arrays of a problem object, of one length."""
+    lo_a, hi_a = _arr(lo, lo_name, name), _arr(hi, hi_name, name)
+    if lo_a.size != hi_a.size:
+        raise ValueError(f"{name}: {lo_name} has {lo_a.size} entries but {hi_name} has {hi_a.size}; "
+                         "both bounds need one entry per variable")
+    return lo_a, hi_a
 
 
-def _ioh_batch(obj: Any) -> Callable[[np.ndarray], np.ndarray]:
+def _bound_arrays(owner: Any, lo_name: str, hi_name: str, name: str,
+                  prefix: str = "") -> tuple[np.ndarray, np.ndarray]:
+    return _pair(getattr(owner, lo_name), getattr(owner, hi_name), prefix + lo_name, prefix + hi_name, name)
+
+
+def _check_dim(lo: np.ndarray, hi: np.ndarray, n: int, what: str, name: str) -> None:
+    if lo.size != n:
+        raise ValueError(f"{name}: {what} = {n} but the bounds have {lo.size} entries")
+
+
+def _ioh_batch(obj: Any, label: str) -> Callable[[np.ndarray], np.ndarray]:
     def batch(X: np.ndarray) -> np.ndarray:
-        return np.asarray(obj(X), dtype=float).reshape(-1)
+        return _core.objective_values(obj(X), len(X), f"{label} returned")
 
     return batch
 
 
 def _returned(values: Any, n: int, received: str, convention: str) -> np.ndarray:
-    raw = np.asarray(values)
-    # Real numbers only: None, bools, strings, complex numbers and objects are refused, not converted.
-    if raw.dtype.kind not in "iuf":
-        what = "an array" if isinstance(values, np.ndarray) else type(values).__name__
-        raise ValueError(f"the objective returned {what} of dtype {raw.dtype} (it received {received}); expected "
-                         f"real numbers (float or int) of shape ({n},), one value per point ({convention})")
-    out = raw.astype(float, copy=False)
-    if out.shape == (n,):
-        return out
-    if out.size == n and out.ndim == 2 and 1 in out.shape:  # (n, 1) or (1, n), as scipy accepts
-        return out.reshape(n)
-    raise ValueError(
-        f"the objective received {received} and returned shape {out.shape}: it returned an array of shape "
-        f"{out.shape} for a population of {n} points; expected an array of shape ({n},) (or ({n}, 1), (1, {n})), "
-        f"one value per point ({convention})"
-    )
+    """``values`` by the one rule of batch objectives (:func:`miso_cpp._core.objective_values`),
+    with what the objective received and its convention in the message."""
+    try:
+        return _core.objective_values(values, n, "returned")
+    except ValueError as exc:
+        raise ValueError(f"the objective received {received} and {exc} ({convention})") from None
 
 
 def checked_vectorized(fun: Callable[[np.ndarray], Any]) -> Callable[[np.ndarray], np.ndarray]:

@@ -173,18 +173,14 @@ class Optimizer:
             if self._told and Xa.shape == self._told[-1][0].shape and np.array_equal(Xa, self._told[-1][0]):
                 raise ValueError("tell(): these points were already told; tell each ask() once")
             raise ValueError(f"tell(): X has shape {Xa.shape} but ask() returned shape {(k, d)} (one row per point)")
-        fa = np.asarray(f, dtype=float)
-        if fa.shape != (k,):
-            if fa.size == k and fa.ndim == 2 and 1 in fa.shape:
-                fa = fa.reshape(k)
-            else:
-                raise ValueError(f"tell(): f has shape {fa.shape}; expected ({k},), one value per asked point")
+        fa = _core.objective_values(f, k, "tell(): f is")  # the rule of minimize's objectives
         m = self.n_constraints
         ga = None
         if m > 0:
             if g is None:
                 raise ValueError(f"tell(): this problem has {m} constraints; pass g with shape ({k}, {m})")
-            ga = np.asarray(g, dtype=float)
+            ga = np.asarray(g)
+            ga = _core.objective_values(ga.reshape(-1), ga.size, "tell(): g is").reshape(ga.shape)
             if ga.shape == (k,) and m == 1:
                 ga = ga.reshape(k, 1)
             if ga.shape != (k, m):

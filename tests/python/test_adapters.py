@@ -141,7 +141,7 @@ def test_vectorized_and_evaluate_batch_conventions_and_their_errors():
     res2 = miso_cpp.minimize(lambda X: np.sum(X**2, axis=0)[:, None], [(-1, 1)] * 3, "SO", vectorized=True,
                              pop_size=7, max_iter=2, seed=1)
     assert res2.fun == res.fun
-    with pytest.raises(ValueError, match=r"received an array of shape \(D, S\) = \(3, 7\) and returned shape \(3,\)"):
+    with pytest.raises(ValueError, match=r"received an array of shape \(D, S\) = \(3, 7\) and returned an array of shape \(3,\)"):
         miso_cpp.minimize(lambda X: np.sum(X**2, axis=1), [(-1, 1)] * 3, "SO", vectorized=True, pop_size=7,
                           max_iter=2)
 
@@ -152,7 +152,7 @@ def test_vectorized_and_evaluate_batch_conventions_and_their_errors():
         def evaluate_batch(self, X):
             return np.sum(X**2, axis=0)  # wrong axis: gets (N, D)
 
-    with pytest.raises(ValueError, match=r"received an array of shape \(N, D\) = \(7, 3\) and returned shape \(3,\)"):
+    with pytest.raises(ValueError, match=r"received an array of shape \(N, D\) = \(7, 3\) and returned an array of shape \(3,\)"):
         miso_cpp.minimize(Batch(), method="SO", pop_size=7, max_iter=2)
 
 
@@ -166,7 +166,7 @@ def test_errors_stay_value_errors_after_importing_other_extension_modules():
     after miso_cpp; ours is local, so it is tried first."""
     import miso_cpp
 
-    pytest.importorskip("minionpy")
+    import minionpy  # noqa: F401
     import minionpy  # noqa: F401
 
     with pytest.raises(ValueError, match="function number must be in 1..30, got 0"):

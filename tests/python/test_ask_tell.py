@@ -125,7 +125,7 @@ def test_tell_errors_are_clear():
         opt.tell(X[:5], f[:5], g[:5])
     with pytest.raises(ValueError, match=r"X has shape \(3, 6\)"):
         opt.tell(X.T, f, g)
-    with pytest.raises(ValueError, match=r"f has shape \(5,\); expected \(6,\)"):
+    with pytest.raises(ValueError, match=r"f is an array of shape \(5,\) for a population of 6 points; expected an array of shape \(6,\)"):
         opt.tell(X, f[:5], g)
     with pytest.raises(ValueError, match="pass g with shape"):
         opt.tell(X, f)
