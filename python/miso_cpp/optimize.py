@@ -347,8 +347,9 @@ def minimize(
         population's positions, in ``result.history``.
     workers
         Parallel evaluation of a point-wise callable ``fun``, as scipy's ``workers``: ``1`` (default, in
-        this process), an int ``n`` for a pool of ``n`` spawned processes (``-1``: one per CPU; ``fun`` must
-        be picklable, e.g. a module-level function), or a map-like callable ``workers(fun, points)`` such
+        this process), an int ``n`` for a pool of at most ``n`` spawned processes, and no more than the
+        usable CPUs or the points of a batch (``-1``: one per CPU; ``fun`` must be picklable and importable,
+        e.g. a module-level function of a file), or a map-like callable ``workers(fun, points)`` such
         as ``multiprocessing.Pool.map``, ``concurrent.futures.Executor.map`` or a function wrapping
         ``dask.distributed.Client.map`` and ``gather``. Each population batch is mapped over the workers;
         the result equals ``workers=1`` bit for bit (with ``stopval``/``max_time`` a whole batch is

@@ -2,14 +2,24 @@
 
 The run sees an ordinary batch objective: each batch the algorithm evaluates (a whole population
 where it evaluates populations, see docs/ask-tell.md) becomes one ``map`` over the workers, whose
-results come back in order. The values are those of ``fun`` itself, so the result equals
-``workers=1`` bit for bit.
+results come back in order. The values are those of ``fun`` itself, checked by the same rule as
+``workers=1`` (:func:`miso_cpp._core.objective_value`), so the result equals ``workers=1`` bit for
+bit and a value that is not a real number is refused the same way.
 
-``workers=n`` (an int > 1) starts ``n`` processes with the ``spawn`` start method (safe with
-threads and on every platform; the calling script needs the usual ``if __name__ == "__main__":``
-guard). The processes ignore SIGINT, so Ctrl-C reaches only the parent, which then terminates the
-pool; on Linux each worker also asks the kernel (``prctl(PR_SET_PDEATHSIG)``) to be killed when
-its parent dies, so even a ``kill -9`` of the parent leaves no process behind.
+``workers=n`` (an int > 1) is an upper bound: the pool has at most as many processes as the CPUs
+this process may run on (:func:`usable_cpus`), and never more than the points of the largest batch
+so far (it starts at the first batch and grows when a later batch is larger). More processes than
+CPUs or points cannot evaluate more points at once; for an objective that mostly waits (a
+simulation in another program, a network call) pass a map of your own, such as
+``ThreadPoolExecutor(32).map``. The processes use the ``spawn`` start method (safe with threads
+and on every platform; the calling script needs the usual ``if __name__ == "__main__":`` guard,
+and a function defined in an interactive ``__main__``, which spawned processes cannot import, is
+refused before any process starts). They ignore SIGINT, so Ctrl-C reaches only the parent, which
+then terminates the pool; on Linux each worker also asks the kernel (``prctl(PR_SET_PDEATHSIG)``)
+to be killed when its parent dies, and one whose parent died while it was starting exits at once,
+so even a ``kill -9`` of the parent leaves no process behind. An exception in a worker (raised by
+``fun``, or by unpickling it there) reaches the parent with the worker's traceback; a worker that
+dies without one is reported with its exit code or signal.
 """
 
 from __future__ import annotations
@@ -17,16 +27,29 @@ from __future__ import annotations
 import multiprocessing
 import multiprocessing.connection as mp_connection
 import os
+import io
 import pickle
 import signal
+import subprocess
 import sys
 import traceback
+import types
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-__all__ = ["batch_objective", "BatchObjective"]
+from . import _core
+
+__all__ = ["batch_objective", "BatchObjective", "usable_cpus"]
+
+
+def usable_cpus() -> int:
+    """The CPUs this process may run on (its affinity mask where the OS has one)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
 
 
 def _worker_init(parent: int) -> None:
@@ -51,8 +74,16 @@ class _RemoteTraceback(Exception):
         return "\n" + str(self.args[0])
 
 
-def _worker_main(conn: Any, parent: int, fun: Callable[[np.ndarray], Any]) -> None:
+def _worker_main(conn: Any, parent: int, payload: bytes) -> None:
     _worker_init(parent)
+    try:
+        fun = pickle.loads(payload)
+    except BaseException as exc:  # noqa: BLE001 (the parent re-raises it at the first point it sends)
+        conn.send(("err", -1, RuntimeError(
+            f"a worker process could not unpickle the objective: {type(exc).__name__}: {exc} (a worker imports "
+            "the objective's module again: define it at module level, not under if __name__ == '__main__':)"),
+            traceback.format_exc()))
+        return
     while True:
         try:
             msg = conn.recv()
@@ -71,20 +102,67 @@ def _worker_main(conn: Any, parent: int, fun: Callable[[np.ndarray], Any]) -> No
                 conn.send(("err", i, RuntimeError(f"{type(exc).__name__}: {exc}"), tb))
 
 
+def _exit_description(code: int | None) -> str:
+    if code is None:
+        return "still running after its pipe closed"
+    if code < 0:
+        try:
+            return f"killed by signal {signal.Signals(-code).name}"
+        except ValueError:
+            return f"killed by signal {-code}"
+    return f"exit code {code}"
+
+
+#: The watchdog of a pool: a Python without site packages that reads "+pid" / "-pid" lines and kills
+#: the pids it still holds when its stdin closes without a "q" line, which is how it sees the parent
+#: die (kill -9 included). It starts in milliseconds, so it covers the workers' start-up, before
+#: their own parent-death signal is set.
+_WATCHDOG = """
+import os, signal, sys
+signal.signal(signal.SIGINT, signal.SIG_IGN)
+pids = set()
+for line in sys.stdin:
+    if line.startswith("q"):
+        sys.exit(0)
+    (pids.add if line.startswith("+") else pids.discard)(int(line[1:]))
+for pid in pids:
+    try:
+        os.kill(pid, getattr(signal, "SIGKILL", signal.SIGTERM))
+    except OSError:
+        pass
+"""
+
+
 class _ProcessPool:
     """n spawned processes, one pipe each; a point goes to whichever worker is free.
 
     Deliberately small instead of multiprocessing.Pool: no shared queue locks, so terminating it
     after an interrupt or an error can never block."""
 
-    def __init__(self, n: int, fun: Callable[[np.ndarray], Any]):
+    def __init__(self, payload: bytes):
+        self._payload = payload
+        self._workers: list[tuple[Any, Any]] = []
+        self._watchdog: subprocess.Popen[str] | None = None
+
+    def _watch(self, line: str) -> None:
+        if self._watchdog is None:
+            self._watchdog = subprocess.Popen([sys.executable, "-I", "-S", "-c", _WATCHDOG], stdin=subprocess.PIPE,
+                                              text=True)
+        assert self._watchdog.stdin is not None
+        self._watchdog.stdin.write(line + "\n")
+        self._watchdog.stdin.flush()
+
+    def ensure(self, n: int) -> None:
+        """At least ``n`` processes (started now if fewer are running)."""
         ctx = multiprocessing.get_context("spawn")
-        self._workers = []
         try:
-            for _ in range(n):
+            while len(self._workers) < n:
                 parent_end, child_end = ctx.Pipe()
-                proc = ctx.Process(target=_worker_main, args=(child_end, os.getpid(), fun), daemon=True)
+                proc = ctx.Process(target=_worker_main, args=(child_end, os.getpid(), self._payload), daemon=True)
+                if self._watchdog is None:
+                    self._watch("-0")  # the watchdog first, so that it watches every worker from its start
                 proc.start()
+                self._watch(f"+{proc.pid}")
                 child_end.close()
                 self._workers.append((proc, parent_end))
         except BaseException:
@@ -108,8 +186,10 @@ class _ProcessPool:
                 except (EOFError, OSError):
                     proc = next(p for p, c in self._workers if c is conn)
                     proc.join(1)
-                    raise RuntimeError(f"a worker process died (exit code {proc.exitcode}) while evaluating "
-                                       f"point {busy[conn]}") from None
+                    raise RuntimeError(f"a worker process died ({_exit_description(proc.exitcode)}) while "
+                                       f"evaluating point {busy[conn]}, without reporting an error (a crash "
+                                       "in native code, os._exit or an out-of-memory kill; its stderr may "
+                                       "say more)") from None
                 del busy[conn]
                 if msg[0] == "err":
                     _, _, exc, tb = msg
@@ -130,15 +210,25 @@ class _ProcessPool:
                 proc.join()
             conn.close()
         self._workers = []
+        watchdog, self._watchdog = self._watchdog, None
+        if watchdog is not None and watchdog.stdin is not None:
+            try:
+                watchdog.stdin.write("q\n")  # every worker is reaped: nothing for it to kill
+                watchdog.stdin.close()
+            except OSError:
+                pass
+            watchdog.wait()
 
 
 class BatchObjective:
     """``X (N, D) -> (N,)``: ``fun`` on every row, mapped by ``mapper``; ``close()`` ends an owned pool."""
 
-    def __init__(self, fun: Callable[[np.ndarray], Any], mapper: Callable[..., Any] | None, processes: int = 0):
+    def __init__(self, fun: Callable[[np.ndarray], Any], mapper: Callable[..., Any] | None, processes: int = 0,
+                 payload: bytes = b""):
         self._fun = fun
         self._mapper = mapper
         self._processes = processes
+        self._payload = payload
         self._pool: _ProcessPool | None = None
         self.__name__ = getattr(fun, "__name__", "function")
 
@@ -148,17 +238,12 @@ class BatchObjective:
             values = list(self._mapper(self._fun, rows))
         else:
             if self._pool is None:  # started at the first batch, so that bad inputs never spawn anything
-                self._pool = _ProcessPool(self._processes, self._fun)
+                self._pool = _ProcessPool(self._payload)
+            self._pool.ensure(min(self._processes, len(rows)))
             values = self._pool.map(rows)
         if len(values) != len(rows):
             raise ValueError(f"workers returned {len(values)} values for {len(rows)} points")
-        out = np.empty(len(rows))
-        for i, v in enumerate(values):
-            try:
-                out[i] = float(np.asarray(v, dtype=float).reshape(()))
-            except (TypeError, ValueError):
-                raise ValueError(f"the objective must return a real scalar, got {type(v).__name__}") from None
-        return out
+        return np.array([_core.objective_value(v) for v in values], dtype=float).reshape(len(rows))
 
     def close(self) -> None:
         """Terminates an owned pool (after a normal end, an exception or Ctrl-C alike)."""
@@ -171,16 +256,16 @@ def batch_objective(fun: Any, workers: Any, vectorized: bool, is_problem: bool) 
     """None for ``workers=1``; otherwise the batch objective that maps ``fun`` over the workers.
 
     Validates before anything starts: an int must be >= 1 or -1, a non-int must be callable, and a
-    process pool needs a picklable ``fun``."""
+    process pool needs a picklable ``fun`` that its processes can import. An int is capped at
+    :func:`usable_cpus` (and, batch by batch, at the points to evaluate; see the module docstring)."""
     if isinstance(workers, bool):
         raise ValueError(f"workers must be an int or a map-like callable, got {workers!r}")
     if isinstance(workers, (int, np.integer)):
         n = int(workers)
-        if n == -1:
-            n = os.cpu_count() or 1
-        if n < 1:
+        if n < 1 and n != -1:
             raise ValueError(f"workers must be >= 1, -1 (one per CPU) or a map-like callable, got {workers}")
-        if n == 1:
+        n = usable_cpus() if n == -1 else min(n, usable_cpus())
+        if n == 1 and int(workers) in (1, -1):
             return None
         mapper = None
     elif callable(workers):
@@ -195,12 +280,45 @@ def batch_objective(fun: Any, workers: Any, vectorized: bool, is_problem: bool) 
                          "population in one call already")
     if not callable(fun):
         raise ValueError(f"fun must be callable, got {fun!r}")
+    payload = b""
     if mapper is None:
         try:
-            pickle.dumps(fun)
+            payload, in_main = _pickled(fun)
         except Exception as exc:
             raise ValueError(
                 f"workers={workers} runs the objective in other processes, so it must be picklable (a function "
                 f"defined at module level, not a lambda or a local function): {type(exc).__name__}: {exc}"
             ) from None
-    return BatchObjective(fun, mapper, n)
+        if in_main and not _main_is_importable():
+            raise ValueError(
+                f"workers={workers} runs the objective in spawned processes, which find {', '.join(in_main)} by "
+                "importing the main module again; this main module is interactive (a REPL, a notebook or "
+                "python -c) and cannot be imported, so every worker would fail. Define it in a module file and "
+                "import it, or pass a map of your own, e.g. workers=concurrent.futures.ThreadPoolExecutor(4).map"
+            )
+    return BatchObjective(fun, mapper, n, payload)
+
+
+def _pickled(fun: Any) -> tuple[bytes, list[str]]:
+    """``fun`` pickled, and the names of the functions and classes of ``__main__`` it refers to."""
+    in_main: list[str] = []
+
+    class _Pickler(pickle.Pickler):
+        def reducer_override(self, obj: Any) -> Any:
+            if isinstance(obj, (type, types.FunctionType)) and getattr(obj, "__module__", None) == "__main__":
+                in_main.append(repr(getattr(obj, "__qualname__", obj)))
+            return NotImplemented
+
+    buf = io.BytesIO()
+    _Pickler(buf, protocol=pickle.HIGHEST_PROTOCOL).dump(fun)
+    return buf.getvalue(), in_main
+
+
+def _main_is_importable() -> bool:
+    """Whether a spawned process can import this ``__main__`` again (as multiprocessing's spawn does:
+    by its module name under ``python -m``, else by its file)."""
+    main = sys.modules.get("__main__")
+    if getattr(getattr(main, "__spec__", None), "name", None) is not None:
+        return True
+    path = getattr(main, "__file__", None)
+    return path is not None and os.path.isfile(path)
