@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AskTell', 'CecProblem', 'EngineeringProblem', 'Problem', 'callable_problem', 'cec2017', 'cec2017_available', 'cec2022', 'cec2022_available', 'check_bounds', 'classic_names', 'classic_problem', 'constraint_handling_names', 'engineering_problem_names', 'engineering_variants', 'make_engineering', 'methods', 'run', 'run_defaults']
+__all__: list[str] = ['AskTell', 'CecProblem', 'EngineeringProblem', 'Problem', 'callable_problem', 'cec2017', 'cec2017_available', 'cec2022', 'cec2022_available', 'check_bounds', 'classic_names', 'classic_problem', 'constraint_handling_names', 'engineering_problem_names', 'engineering_variants', 'make_engineering', 'methods', 'objective_value', 'objective_values', 'run', 'run_defaults']
 class Problem:
     """
     A box-bounded problem implemented in C++ (or a wrapped callable).
@@ -212,6 +212,14 @@ def make_engineering(name: str, variant: str = '') -> EngineeringProblem:
 def methods() -> list:
     """
     the registered methods with their parameters, tags and paper column
+    """
+def objective_value(value: typing.Any) -> float:
+    """
+    one objective value as a float, by the rule every Python objective obeys (a real number; None, bool, str, complex and objects are refused with a ValueError naming the type)
+    """
+def objective_values(values: typing.Any, n: typing.SupportsInt | typing.SupportsIndex, source: str = 'the objective returned') -> numpy.typing.NDArray[numpy.float64]:
+    """
+    n objective values as a float array of shape (n,), by the rule every batch objective obeys (an array-like of a real dtype, shape (n,), (n, 1) or (1, n))
     """
 def run(method: str, problem: Problem, options: dict) -> dict:
     """
