@@ -19,7 +19,8 @@ ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS"
 # Run from a scratch directory so that the installed package, not the source tree, is imported.
 # The statistical cross-validations against pycma, minionpy and mealpy (marked slow) take longer
 # than the default run may: MISO_SLOW_TESTS=1 runs them too.
-SELECT=(-m "not slow")
-if [ "${MISO_SLOW_TESTS:-0}" = "1" ]; then SELECT=(); fi
+# (pyproject.toml selects -m "not slow"; a second -m replaces it.)
+SELECT=()
+if [ "${MISO_SLOW_TESTS:-0}" = "1" ]; then SELECT=(-m ""); fi
 cd tests/python
 $PY -m pytest -q -p no:cacheprovider --rootdir=. -c ../../pyproject.toml "${SELECT[@]}" .
