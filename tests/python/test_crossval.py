@@ -30,7 +30,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from reference_semantics import PORTS  # noqa: E402
 
-stats = pytest.importorskip("scipy.stats")
+from scipy import stats
 
 D, N, T, SEEDS, LEVEL = 5, 20, 100, 10, 1e-3
 
@@ -79,7 +79,7 @@ def reference(method, fn, bound, seed):
 
 
 def mealpy_run(method, fn, bound, seed):
-    mealpy = pytest.importorskip("mealpy")
+    import mealpy
     cls = {
         "GWO": mealpy.GWO.OriginalGWO,
         "SCA": mealpy.SCA.OriginalSCA,
@@ -107,7 +107,7 @@ def rank_sum_p(a, b):
 @pytest.mark.slow
 @pytest.mark.parametrize("method", ["GWO", "SCA", "WOA", "HHO", "MFO"])
 def test_crossval_against_reference_semantics_and_mealpy(method):
-    pytest.importorskip("mealpy")
+    import mealpy  # noqa: F401
     for fname, (fn, bound) in FUNCTIONS.items():
         a = [ours(method, fn, bound, s) for s in range(SEEDS)]
         ref = [reference(method, fn, bound, s) for s in range(SEEDS)]
@@ -182,7 +182,7 @@ def ours_full(method, fun, bound):
 
 
 def mealpy_full(cls, fun, bound):
-    mealpy = pytest.importorskip("mealpy")
+    import mealpy
     out = []
     for s in FULL_SEEDS:
         problem = {"obj_func": fun, "bounds": mealpy.FloatVar(lb=[-bound] * FULL_D, ub=[bound] * FULL_D),
@@ -194,7 +194,7 @@ def mealpy_full(cls, fun, bound):
 @pytest.mark.slow
 @pytest.mark.parametrize("fname", sorted(FULL_FUNCTIONS))
 def test_avoa_matches_mealpy(fname):
-    AVOA = pytest.importorskip("mealpy").AVOA
+    from mealpy import AVOA
 
     fun, bound = FULL_FUNCTIONS[fname]
     a, nfev = ours_full("AVOA", fun, bound)
@@ -209,7 +209,7 @@ def test_avoa_matches_mealpy(fname):
 @pytest.mark.slow
 @pytest.mark.parametrize("fname", sorted(FULL_FUNCTIONS))
 def test_ao_reference_semantics_against_mealpy(fname):
-    AO = pytest.importorskip("mealpy").AO
+    from mealpy import AO
 
     fun, bound = FULL_FUNCTIONS[fname]
     a, nfev = ours_full("AO", fun, bound)

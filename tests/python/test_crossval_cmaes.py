@@ -23,9 +23,9 @@ import os
 import numpy as np
 import pytest
 
-miso_cpp = pytest.importorskip("miso_cpp")
-cma = pytest.importorskip("cma")
-stats = pytest.importorskip("scipy.stats")
+import miso_cpp
+import cma
+from scipy import stats
 
 D, SEEDS, LEVEL = 10, 10, 0.01
 

@@ -25,8 +25,8 @@ import pytest
 
 import miso_cpp
 
-stats = pytest.importorskip("scipy.stats")
-minionpy = pytest.importorskip("minionpy")
+from scipy import stats
+import minionpy
 
 D = 10
 BUDGET = 10_000 * D

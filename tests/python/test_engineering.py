@@ -137,8 +137,6 @@ def test_bad_input():
 def test_minimize_reports_objective_violation_and_feasibility():
     import miso_cpp
 
-    if not hasattr(miso_cpp, "minimize"):
-        pytest.skip("miso_cpp.minimize not available")
     p = engineering("speed_reducer")
     r = miso_cpp.minimize(p, method="MISO", seed=1, constraint_handling="deb")
     assert r.feasible and p.is_feasible(r.x)

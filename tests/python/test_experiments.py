@@ -9,8 +9,8 @@ import sqlite3
 import numpy as np
 import pytest
 
-pd = pytest.importorskip("pandas")
-scipy_stats = pytest.importorskip("scipy.stats")
+import pandas as pd
+import scipy.stats as scipy_stats
 
 import miso_cpp  # noqa: E402
 from miso_cpp.experiments import ResultStore, make_grid, run_grid, run_seed, run_task  # noqa: E402
@@ -169,7 +169,7 @@ def test_export_csv_and_parquet(tmp_path):
     with ResultStore(path) as db:
         csv = pd.read_csv(db.export_csv(tmp_path / "runs.csv"))
         assert len(csv) == 12 and json.loads(csv["x"].iloc[0])
-        pytest.importorskip("pyarrow")
+        import pyarrow  # noqa: F401
         pq = pd.read_parquet(db.export_parquet(tmp_path / "runs.parquet"))
         assert len(pq) == 12
         assert list(pq["curve_best"].iloc[0])[-1] == pq["fun"].iloc[0]

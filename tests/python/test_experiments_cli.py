@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-pytest.importorskip("pandas")
+import pandas  # noqa: F401
 
 import miso_cpp  # noqa: E402
 from miso_cpp.__main__ import main  # noqa: E402
@@ -111,7 +111,7 @@ def test_kill_9_mid_grid_then_resume(tmp_path):
 
 
 def test_dask_local_cluster_matches_serial(tmp_path, monkeypatch):
-    distributed = pytest.importorskip("dask.distributed")
+    from dask import distributed
     monkeypatch.setenv("PYTHONPATH", _env()["PYTHONPATH"])  # worker processes import miso_cpp
     tasks = make_grid(["MISO", "SO"], "classic:griewank:5", runs=3, max_iter=20, pop_size=10, base_seed=5)
     with ResultStore(tmp_path / "serial.sqlite") as db:
@@ -128,7 +128,7 @@ def test_dask_local_cluster_matches_serial(tmp_path, monkeypatch):
 
 
 def test_reproduce_quick_reduced_prints_tables_and_writes_figures(tmp_path):
-    pytest.importorskip("matplotlib")
+    import matplotlib  # noqa: F401
     out = tmp_path / "quick"
     cmd = [sys.executable, "-m", "miso_cpp", "reproduce", "--quick", "--runs", "2", "--iters", "15", "--out", str(out),
            "--no-progress", "--format", "png"]

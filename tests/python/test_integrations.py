@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_cocoex_problem_budget_is_strict():
-    cocoex = pytest.importorskip("cocoex")
+    import cocoex
     suite = cocoex.Suite("bbob", "", "dimensions:2,5 function_indices:3,8 instance_indices:1")
     for problem in suite:
         budget = 40 * problem.dimension + 3
@@ -29,7 +29,7 @@ def test_cocoex_problem_budget_is_strict():
 
 
 def test_ioh_problem_budget_is_strict_and_logger_sees_every_evaluation(tmp_path):
-    ioh = pytest.importorskip("ioh")
+    import ioh
     problem = ioh.get_problem(21, instance=1, dimension=5)
     logger = ioh.logger.Analyzer(root=str(tmp_path), folder_name="run", algorithm_name="MISO")
     problem.attach_logger(logger)
@@ -42,8 +42,8 @@ def test_ioh_problem_budget_is_strict_and_logger_sees_every_evaluation(tmp_path)
 
 
 def test_coco_bbob_experiment_with_observer_and_cocopp(tmp_path):
-    pytest.importorskip("cocoex")
-    pytest.importorskip("cocopp")
+    import cocoex  # noqa: F401
+    import cocopp  # noqa: F401
     env = dict(os.environ, MPLBACKEND="Agg")
     out = subprocess.run(
         [sys.executable, str(ROOT / "examples" / "coco_bbob.py"), "--out", str(tmp_path), "--budget-multiplier",
@@ -58,7 +58,7 @@ def test_coco_bbob_experiment_with_observer_and_cocopp(tmp_path):
 
 
 def test_ioh_example_runs(tmp_path):
-    pytest.importorskip("ioh")
+    import ioh  # noqa: F401
     out = subprocess.run([sys.executable, str(ROOT / "examples" / "ioh_logger.py"), "--out", str(tmp_path)],
                          capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert out.returncode == 0, out.stderr[-3000:]

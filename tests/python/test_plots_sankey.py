@@ -6,8 +6,8 @@ import sys
 import numpy as np
 import pytest
 
-pd = pytest.importorskip("pandas")
-pytest.importorskip("matplotlib")
+import pandas as pd
+import matplotlib  # noqa: F401
 
 from miso_cpp.experiments import plots  # noqa: E402
 from miso_cpp.experiments.reproduce import FIGURE_KINDS  # noqa: E402

@@ -6,7 +6,7 @@ import io
 
 import pytest
 
-pd = pytest.importorskip("pandas")
+import pandas as pd
 
 import miso_cpp  # noqa: E402
 from miso_cpp.__main__ import main  # noqa: E402

@@ -12,7 +12,7 @@ import miso_cpp
 
 
 def test_stub_file_is_current(tmp_path):
-    pytest.importorskip("pybind11_stubgen")
+    import pybind11_stubgen  # noqa: F401
     committed = Path(miso_cpp.__file__).with_name("_core.pyi")
     assert committed.exists(), "the package must ship _core.pyi"
     assert committed.with_name("py.typed").exists(), "the package must ship py.typed"

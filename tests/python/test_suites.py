@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("pandas")
+import pandas  # noqa: F401
 
 import miso_cpp  # noqa: E402
 from miso_cpp.__main__ import main  # noqa: E402
@@ -136,7 +136,7 @@ def test_an_executor_instance_is_an_executor(tmp_path):
 
 
 def test_a_dask_client_executor(tmp_path, monkeypatch):
-    distributed = pytest.importorskip("dask.distributed")
+    from dask import distributed
     monkeypatch.setenv("PYTHONPATH", PACKAGE_PARENT + os.pathsep + os.environ.get("PYTHONPATH", ""))
     tasks = make_grid(["MISO"], "classic:sphere:3", runs=3, max_iter=10, pop_size=8, base_seed=6)
     run_grid(tasks, tmp_path / "serial.sqlite", executor="serial", progress=False)

@@ -15,7 +15,7 @@ import miso_cpp
 from miso_cpp.uav import experiment, paper_problem
 from miso_cpp.uav.experiment import MethodResult, run_seeds, run_table17, summarize
 
-pytest.importorskip("matplotlib")
+import matplotlib  # noqa: F401
 
 
 def local_search(problem, method, pop_size, max_iter, seed, init=None, **_):
@@ -124,10 +124,6 @@ def test_cli_reports_bad_input_without_a_traceback(capsys, tmp_path):
     assert "'n_nodes'" in capsys.readouterr().err
 
 
-needs_minimize = pytest.mark.skipif(not hasattr(miso_cpp, "minimize"), reason="miso_cpp.minimize not in this build")
-
-
-@needs_minimize
 def test_real_optimizers_solve_the_paper_problem_from_a_feasible_start():
     problem = paper_problem()
     x0 = problem.initial_population(np.random.default_rng(0), 30)
@@ -137,7 +133,6 @@ def test_real_optimizers_solve_the_paper_problem_from_a_feasible_start():
     assert res2.fun < 1e33
 
 
-@needs_minimize
 def test_cli_quick_run(tmp_path, capsys):
     from miso_cpp.uav.cli import main
 
@@ -149,7 +144,6 @@ def test_cli_quick_run(tmp_path, capsys):
     assert main(["--methods", "NOPE", "--runs", "1"]) == 2
 
 
-@needs_minimize
 def test_uav_command_and_run_command_give_the_same_numbers(tmp_path, capsys):
     """``miso-cpp uav`` is a preset of ``miso-cpp run --problems uav``: same seeds, same runs."""
     from miso_cpp.__main__ import main as cli

@@ -8,7 +8,7 @@ import math
 
 import pytest
 
-pytest.importorskip("scipy")
+import scipy  # noqa: F401
 
 from miso_cpp import uav  # noqa: E402
 from miso_cpp.uav import paper_scenario  # noqa: E402
@@ -123,10 +123,6 @@ def test_cli_reports_scenario_file_errors_in_one_line(tmp_path, capsys):
         assert str(path) in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
 
 
-needs_minimize = pytest.mark.skipif(not hasattr(__import__("miso_cpp"), "minimize"), reason="no minimize")
-
-
-@needs_minimize
 def test_cli_out_is_checked_before_the_experiment(tmp_path, capsys, monkeypatch):
     from miso_cpp.uav import cli, experiment
 
@@ -141,7 +137,6 @@ def test_cli_out_is_checked_before_the_experiment(tmp_path, capsys, monkeypatch)
     assert str(out) in err and "Traceback" not in err and not ran
 
 
-@needs_minimize
 def test_cli_keeps_finished_runs_when_interrupted(tmp_path, capsys, monkeypatch):
     from miso_cpp.uav import cli, experiment
 
@@ -168,7 +163,6 @@ def test_cli_keeps_finished_runs_when_interrupted(tmp_path, capsys, monkeypatch)
     assert [ln.split(",")[0] for ln in lines[1:]] == ["SO", "SO", "GWO"]
 
 
-@needs_minimize
 def test_cli_runs_csv_written_as_runs_finish_equals_the_final_one(tmp_path, capsys):
     from miso_cpp.uav import cli
 
@@ -178,7 +172,6 @@ def test_cli_runs_csv_written_as_runs_finish_equals_the_final_one(tmp_path, caps
     assert len(text.splitlines()) == 3 and math.isfinite(float(text.splitlines()[1].split(",")[3]))
 
 
-@needs_minimize
 @pytest.mark.parametrize("argv, message", [
     (["--pop", str(10**11)], "pop must be <= 1000000"),
     (["--iters", str(10**30)], "iters must be <="),
@@ -193,11 +186,10 @@ def test_cli_protocol_errors_before_any_run(argv, message, capsys):
     assert message in err and "Traceback" not in err
 
 
-@needs_minimize
 def test_grid_records_the_feasibility_of_the_returned_path(monkeypatch):
     """A death penalty below the feasible costs lets an infeasible path win: the grid's record
     says it is infeasible (from the path), not what the optimiser assumed of an unconstrained problem."""
-    pytest.importorskip("pandas")
+    import pandas  # noqa: F401
     from miso_cpp.experiments import make_grid, runner
 
     cheap_death = uav.PathProblem(paper_scenario(death_penalty=1e-6))
