@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-pytest.importorskip("pandas")
+import pandas  # noqa: F401
 
 import miso_cpp  # noqa: E402
 from miso_cpp.__main__ import main  # noqa: E402
@@ -116,7 +116,7 @@ GOOD = ["--problems", "classic:sphere:2", "--runs", "2", "--iters", "3", "--pop"
     (["--algorithms", "SO", "--iters", str(10**30)], "max_iter must be an integer in [0, "),
     (["--algorithms", "SO", "--max-evals", "-5"], "max_evals must be an integer in [0, "),
     (["--algorithms", "SO", "--workers", "0"], "--workers must be >= 1"),
-    (["--algorithms", "SO", "--seed", "-1"], "base seed must be a non-negative integer"),
+    (["--algorithms", "SO", "--seed", "-1"], "base seed must be an integer in [0, 9223372036854775807]"),
     (["--algorithms", "GWO,SO", "--max-evals", "3", "--iters", "0"], "max_evals 3"),
 ])
 def test_cli_run_refuses_bad_input_before_any_run(extra, message, tmp_path, capsys):

@@ -48,10 +48,13 @@ PAPER_BUDGET = {"pop_size": RUN_DEFAULTS["pop_size"], "max_iter": RUN_DEFAULTS["
 BASE_SEED = 2024
 
 #: Largest population, iteration count, evaluation budget and run count a grid accepts: far above
-#: any experiment's needs, and small enough that no value overflows the C++ integer types.
+#: any experiment's needs, and those the C++ core accepts (kMaxPopSize, kMaxCount in
+#: core/optimizer.hpp), so that a grid the checks pass is never refused at its first run.
 MAX_POP_SIZE = 1_000_000
-MAX_BUDGET = 2**53
+MAX_BUDGET = 10**12
 MAX_RUNS = 1_000_000
+#: Largest base seed: the results store keeps it in a signed 64-bit INTEGER column.
+MAX_BASE_SEED = 2**63 - 1
 
 
 def expand_problems(specs: str | Iterable[str]) -> list[str]:
@@ -86,6 +89,12 @@ def _stable_id(text: str) -> int:
     return zlib.crc32(text.encode("utf-8"))
 
 
+def _check_base_seed(base_seed: Any) -> None:
+    if (isinstance(base_seed, bool) or not isinstance(base_seed, (int, np.integer))
+            or not 0 <= base_seed <= MAX_BASE_SEED):
+        raise ValueError(f"base seed must be an integer in [0, {MAX_BASE_SEED}] (2**63 - 1), got {base_seed!r}")
+
+
 def run_seed(base_seed: int, problem: str, run: int) -> int:
     """Seed of run ``run`` on ``problem``: SeedSequence(base_seed, spawn_key=(crc32(problem), run)).
 
@@ -93,8 +102,7 @@ def run_seed(base_seed: int, problem: str, run: int) -> int:
     gets the same seed (common random numbers), so paired comparisons see the same luck in the
     shared parts (e.g. UAV's feasible start), and one run is redone alone from (base, problem, r).
     """
-    if isinstance(base_seed, bool) or not isinstance(base_seed, (int, np.integer)) or base_seed < 0:
-        raise ValueError(f"base seed must be a non-negative integer, got {base_seed!r}")
+    _check_base_seed(base_seed)
     if isinstance(run, bool) or not isinstance(run, (int, np.integer)) or run < 0:
         raise ValueError(f"run index must be a non-negative integer, got {run!r}")
     ss = np.random.SeedSequence(int(base_seed), spawn_key=(_stable_id(problem), int(run)))
@@ -322,8 +330,7 @@ def make_grid(
     handlers = tuple(constraint_handling_names())
     if constraint_handling not in handlers:
         raise ValueError(f"constraint_handling must be one of {handlers}, got {constraint_handling!r}")
-    if isinstance(base_seed, bool) or not isinstance(base_seed, (int, np.integer)) or base_seed < 0:
-        raise ValueError(f"base seed must be a non-negative integer, got {base_seed!r}")
+    _check_base_seed(base_seed)
     if run_indices is None:
         indices = list(range(runs))
     else:
