@@ -196,11 +196,16 @@ class GridSummary(dict):
     """Counts of a grid run: total, skipped (already stored), ran, stored."""
 
 
-def _default_workers() -> int:
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # not on Linux
-        return max(1, os.cpu_count() or 1)
+def _worker_count(workers: int | None, runs: int, local: bool) -> int:
+    """Parallel runs: ``workers`` (default: one per usable CPU), never more than the runs to do nor,
+    on this machine, than its usable CPUs (each run is CPU-bound, so more would only add processes
+    or threads). A remote dask cluster is sized by its own workers instead."""
+    from ..parallel import usable_cpus
+
+    n = workers or usable_cpus()
+    if local:
+        n = min(n, usable_cpus())
+    return max(1, min(n, runs))
 
 
 def _progress_bar(total: int, initial: int, enabled: bool, stream: Any = None):
@@ -333,7 +338,7 @@ def run_grid(
             return summary
         if validate:
             validate_tasks(todo)
-        n_workers = workers or _default_workers()
+        n_workers = _worker_count(workers, len(todo), local=not (executor == "dask" and scheduler))
         if executor == "auto":
             python_problem = any(not get_suite(problem_info(t.problem).suite).thread_safe for t in todo)
             executor = "process" if python_problem and n_workers > 1 else "thread"
