@@ -137,7 +137,8 @@ def ranking_table(frames: dict[str, Any]) -> Any:
     """Friedman mean rank (over the functions, on the mean error) of every method in every block.
 
     ``frames`` maps a block label to its runs. Rows are the methods, ordered by their mean over the
-    blocks; a last column holds that mean."""
+    blocks; a last column holds that mean. A block ranks the methods with runs on all its functions;
+    a ValueError when no block has 2 such methods (there is nothing to rank)."""
     import pandas as pd
 
     from . import stats
@@ -149,6 +150,9 @@ def ranking_table(frames: dict[str, Any]) -> Any:
             continue
         (_, res), = ranked.items()
         cols[label] = res["ranks"].set_index("algorithm")["mean_rank"]
+    if not cols:
+        raise ValueError(f"no block could be ranked ({', '.join(frames) or 'no blocks'}): a ranking needs at least 2 "
+                         "methods with a finite mean error on every function of a block")
     table = pd.DataFrame(cols)
     table["mean"] = table.mean(axis=1)
     table = table.sort_values("mean")
@@ -169,6 +173,9 @@ def reproduce_sota(quick: bool, out_dir: str | Path, *, runs: int | None = None,
 
     stream = stream or sys.stdout
     algs = list(algorithms) if algorithms else sota_algorithms()
+    if len(set(algs)) < 2:
+        raise ValueError(f"a ranking compares methods: give at least 2, got {len(set(algs))} "
+                         f"({', '.join(dict.fromkeys(algs)) or 'none'})")
     blocks = list(blocks) if blocks else sota_blocks(quick)
     runs = runs if runs is not None else (3 if quick else 30)
     out = Path(out_dir)
