@@ -19,15 +19,17 @@ then terminates the pool; on Linux each worker also asks the kernel (``prctl(PR_
 to be killed when its parent dies, and one whose parent died while it was starting exits at once,
 so even a ``kill -9`` of the parent leaves no process behind. An exception in a worker (raised by
 ``fun``, or by unpickling it there) reaches the parent with the worker's traceback; a worker that
-dies without one is reported with its exit code or signal.
+dies without one is reported with its exit code or signal, whether it died while starting, and the
+Python traceback of a crash in native code (faulthandler writes it into a pipe the parent reads).
 """
 
 from __future__ import annotations
 
+import faulthandler
+import io
 import multiprocessing
 import multiprocessing.connection as mp_connection
 import os
-import io
 import pickle
 import signal
 import subprocess
@@ -74,8 +76,16 @@ class _RemoteTraceback(Exception):
         return "\n" + str(self.args[0])
 
 
-def _worker_main(conn: Any, parent: int, payload: bytes) -> None:
+#: The write end of the worker's crash pipe, kept open for faulthandler.
+_crash_pipe: Any = None
+
+
+def _worker_main(conn: Any, parent: int, payload: bytes, crash_pipe: Any) -> None:
+    global _crash_pipe
     _worker_init(parent)
+    # A fatal signal (a crash in native code) writes the Python traceback into this pipe, for the parent.
+    _crash_pipe = crash_pipe
+    faulthandler.enable(crash_pipe.fileno())
     try:
         fun = pickle.loads(payload)
     except BaseException as exc:  # noqa: BLE001 (the parent re-raises it at the first point it sends)
@@ -84,6 +94,7 @@ def _worker_main(conn: Any, parent: int, payload: bytes) -> None:
             "the objective's module again: define it at module level, not under if __name__ == '__main__':)"),
             traceback.format_exc()))
         return
+    conn.send(("ready",))
     while True:
         try:
             msg = conn.recv()
@@ -141,7 +152,8 @@ class _ProcessPool:
 
     def __init__(self, payload: bytes):
         self._payload = payload
-        self._workers: list[tuple[Any, Any]] = []
+        self._workers: list[tuple[Any, Any, Any]] = []  # (process, its pipe, the read end of its crash pipe)
+        self._ready: set[Any] = set()  # the pipes of the workers that started the objective
         self._watchdog: subprocess.Popen[str] | None = None
 
     def _watch(self, line: str) -> None:
@@ -158,20 +170,23 @@ class _ProcessPool:
         try:
             while len(self._workers) < n:
                 parent_end, child_end = ctx.Pipe()
-                proc = ctx.Process(target=_worker_main, args=(child_end, os.getpid(), self._payload), daemon=True)
+                crash_read, crash_write = ctx.Pipe(duplex=False)
+                proc = ctx.Process(target=_worker_main, args=(child_end, os.getpid(), self._payload, crash_write),
+                                   daemon=True)
                 if self._watchdog is None:
                     self._watch("-0")  # the watchdog first, so that it watches every worker from its start
                 proc.start()
                 self._watch(f"+{proc.pid}")
                 child_end.close()
-                self._workers.append((proc, parent_end))
+                crash_write.close()
+                self._workers.append((proc, parent_end, crash_read))
         except BaseException:
             self.close()
             raise
 
     def map(self, rows: list[np.ndarray]) -> list[Any]:
         results: list[Any] = [None] * len(rows)
-        idle = [conn for _, conn in self._workers]
+        idle = [conn for _, conn, _ in self._workers]
         busy: dict[Any, int] = {}
         nxt = done = 0
         while done < len(rows):
@@ -184,12 +199,10 @@ class _ProcessPool:
                 try:
                     msg = conn.recv()
                 except (EOFError, OSError):
-                    proc = next(p for p, c in self._workers if c is conn)
-                    proc.join(1)
-                    raise RuntimeError(f"a worker process died ({_exit_description(proc.exitcode)}) while "
-                                       f"evaluating point {busy[conn]}, without reporting an error (a crash "
-                                       "in native code, os._exit or an out-of-memory kill; its stderr may "
-                                       "say more)") from None
+                    raise self._death(conn, busy[conn]) from None
+                if msg[0] == "ready":
+                    self._ready.add(conn)
+                    continue
                 del busy[conn]
                 if msg[0] == "err":
                     _, _, exc, tb = msg
@@ -199,17 +212,43 @@ class _ProcessPool:
                 done += 1
         return results
 
+    def _death(self, conn: Any, point: int) -> RuntimeError:
+        """What the parent knows of a worker that died without sending an error."""
+        proc, _, crash_read = next(w for w in self._workers if w[1] is conn)
+        proc.join(1)
+        how = _exit_description(proc.exitcode)
+        if conn not in self._ready:
+            return RuntimeError(
+                f"a worker process died while starting ({how}), before it could run the objective: a new Python "
+                "process imports the main module and the objective's module again, and that failed (the worker's "
+                "traceback is on stderr; a script needs its work under if __name__ == '__main__':)")
+        crashed = b""
+        try:
+            while crash_read.poll(0.1):  # the writer is gone: what it wrote, then end of file
+                chunk = os.read(crash_read.fileno(), 65536)
+                if not chunk:
+                    break
+                crashed += chunk
+        except OSError:
+            pass
+        tail = crashed.decode(errors="replace")[-3000:].strip()
+        return RuntimeError(
+            f"a worker process died ({how}) while evaluating point {point}, without reporting an error (a crash in "
+            "native code, os._exit or an out-of-memory kill)" + (f"; its last Python traceback:\n{tail}" if tail else ""))
+
     def close(self) -> None:
-        for proc, conn in self._workers:
+        for proc, conn, _ in self._workers:
             if proc.is_alive():
                 proc.terminate()
-        for proc, conn in self._workers:
+        for proc, conn, crash_read in self._workers:
             proc.join(5)
             if proc.is_alive():
                 proc.kill()
                 proc.join()
             conn.close()
+            crash_read.close()
         self._workers = []
+        self._ready = set()
         watchdog, self._watchdog = self._watchdog, None
         if watchdog is not None and watchdog.stdin is not None:
             try:

@@ -32,8 +32,8 @@ import miso_cpp
 from miso_cpp import _core, parallel
 from miso_cpp.__main__ import main
 from miso_cpp.experiments import ResultStore
-from worker_objectives import (CannotBeUnpickled, exits_at_once, killed_by_a_signal, logs_its_pid, returns,
-                               rosen)
+from worker_objectives import (CannotBeUnpickled, crashes_in_native_code, exits_at_once, killed_by_a_signal,
+                               logs_its_pid, returns, rosen)
 
 HERE = Path(__file__).resolve().parent
 PACKAGE_PARENT = str(Path(miso_cpp.__file__).resolve().parents[1])
@@ -329,6 +329,32 @@ def test_a_dead_worker_is_reported_with_how_it_died():
         miso_cpp.minimize(exits_at_once, BOUNDS, workers=2, pop_size=4, max_iter=2)
     with pytest.raises(RuntimeError, match="killed by signal SIGKILL"):
         miso_cpp.minimize(killed_by_a_signal, BOUNDS, workers=2, pop_size=4, max_iter=2)
+
+
+def test_a_worker_crash_in_native_code_brings_its_python_traceback():
+    with pytest.raises(RuntimeError, match="killed by signal SIGSEGV") as info:
+        miso_cpp.minimize(crashes_in_native_code, BOUNDS, workers=2, pop_size=4, max_iter=2)
+    assert "last Python traceback" in str(info.value) and "crashes_in_native_code" in str(info.value)
+
+
+def test_a_worker_that_dies_while_starting_is_reported_as_such(tmp_path):
+    script = tmp_path / "script.py"
+    script.write_text(textwrap.dedent(
+        """
+        import miso_cpp
+        from worker_objectives import rosen
+        if __name__ == "__mp_main__":
+            raise RuntimeError("this module refuses to be imported by a worker")
+        if __name__ == "__main__":
+            try:
+                miso_cpp.minimize(rosen, [(-1, 1)] * 2, workers=2, max_iter=3, pop_size=4, seed=1)
+            except RuntimeError as exc:
+                print("ERROR", exc)
+        """))
+    r = subprocess.run([sys.executable, str(script)], env=_env(), capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert "ERROR a worker process died while starting (exit code 1)" in r.stdout
+    assert "refuses to be imported" in r.stderr  # the worker's own traceback, where it said it would be
 
 
 def test_a_worker_that_cannot_rebuild_the_objective_sends_its_error():

@@ -57,3 +57,9 @@ def logs_its_pid(x):
     with open(os.environ["MISO_WORKER_LOG"], "a") as fh:
         fh.write(f"{os.getpid()}\n")
     return rosen(x)
+
+
+def crashes_in_native_code(x):
+    import faulthandler
+
+    faulthandler._sigsegv()
