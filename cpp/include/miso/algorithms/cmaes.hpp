@@ -72,6 +72,7 @@ struct CMAESParams {
     // clang-format off
     PopsizeRule popsize_rule = PopsizeRule::reference;  ///< "reference": lambda0 = 4 + floor(3 ln D) (Eq. 48); "pop_size": lambda0 = pop_size
     double sigma0 = 0.3;        ///< initial step size as a fraction of each coordinate's range
+    double sigma0_abs = 0.0;    ///< > 0: absolute initial step size in every coordinate (pycma's sigma0), instead of sigma0
     Boundary boundary = Boundary::transform;  ///< "transform" (pycma's BoundTransform), "clip" (evaluate the projection)
     Weights weights = Weights::active;         ///< "active" (Table 1, negative weights), "positive" (mu weights only, purecma)
     Restarts restarts = Restarts::ipop;        ///< "ipop" (restart with lambda *= incpopsize), "none" (a criterion ends the run)
@@ -88,6 +89,8 @@ struct CMAESParams {
     void check() const {
         if (!(sigma0 > 0.0) || !std::isfinite(sigma0))
             throw std::invalid_argument("sigma0 must be finite and > 0, got " + detail::fmt_double(sigma0));
+        if (!(sigma0_abs >= 0.0) || !std::isfinite(sigma0_abs))
+            throw std::invalid_argument("sigma0_abs must be finite and >= 0, got " + detail::fmt_double(sigma0_abs));
     }
 
     static const detail::ParamTable<CMAESParams>& table() {
@@ -99,6 +102,10 @@ struct CMAESParams {
                          {{"reference", PopsizeRule::reference}, {"pop_size", PopsizeRule::pop_size}})
                 .add(&CMAESParams::sigma0, "sigma0", "initial step size as a fraction of each coordinate's range",
                      1e-12, 10.0)
+                .add(&CMAESParams::sigma0_abs, "sigma0_abs",
+                     "absolute initial step size, the same in every coordinate (pycma's sigma0); 0: sigma0 times "
+                     "each coordinate's range",
+                     0.0, inf)
                 .add_choice(&CMAESParams::boundary, "boundary",
                             "box handling: pycma's BoundTransform (periodic linear-quadratic map of the unbounded "
                             "genotype into the box) or clip (the projection is evaluated, the update uses the "
@@ -229,7 +236,12 @@ public:
 protected:
     void initialize(Context& ctx) override {
         const Index D = ctx.D;
-        m_scale = ctx.ub - ctx.lb;
+        // sigma * scale_i is the initial standard deviation of coordinate i: sigma0 of each range, or
+        // sigma0_abs in every coordinate (scale 1, as pycma without scaling); the termination
+        // criteria compare with m_sigma0, in the same units.
+        const bool absolute = m_p.sigma0_abs > 0.0;
+        m_scale = absolute ? Vec(Vec::Ones(D)) : Vec(ctx.ub - ctx.lb);
+        m_sigma0 = absolute ? m_p.sigma0_abs : m_p.sigma0;
         m_bounds.clear();
         for (Index i = 0; i < D; ++i) m_bounds.emplace_back(ctx.lb[i], ctx.ub[i]);
         m_runs.clear();
@@ -283,7 +295,7 @@ private:
             m_mean.resize(D);
             ctx.rng.uniform_in_box(m_mean, ctx.lb, ctx.ub);
         }
-        m_sigma = m_p.sigma0;
+        m_sigma = m_sigma0;
         m_ps = Vec::Zero(D);
         m_pc = Vec::Zero(D);
         m_C = Mat::Identity(D, D);
@@ -450,7 +462,7 @@ private:
         }
         const Vec sd = m_C.diagonal().cwiseMax(0.0).cwiseSqrt();  // sqrt(C_ii)
         const Vec sdx = m_sigma * m_scale.cwiseProduct(sd);       // std of each coordinate, box units
-        if ((sd.array() * m_sigma > p.sigma0 * p.tolfacupx).any()) return "tolfacupx";
+        if ((sd.array() * m_sigma > m_sigma0 * p.tolfacupx).any()) return "tolfacupx";
         if ((sdx.array() < p.tolx).all() && ((m_sigma * m_scale.cwiseProduct(m_pc)).array().abs() < p.tolx).all())
             return "tolx";
         const double cur_range = fs.back() - fs.front();
@@ -469,7 +481,7 @@ private:
                 median_of(m_histbest, 0, li) >= median_of(m_histbest, li, 2 * li))
                 return "tolstagnation";
         }
-        if (m_sigma / p.sigma0 / m_d.maxCoeff() > p.tolupsigma) return "tolupsigma";
+        if (m_sigma / m_sigma0 / m_d.maxCoeff() > p.tolupsigma) return "tolupsigma";
         for (Index i = 0; i < D; ++i)
             if (m_mean[i] == m_mean[i] + 0.2 * sdx[i]) return "noeffectcoord";
         {
@@ -501,6 +513,7 @@ private:
     Vec m_mean, m_ps, m_pc, m_d;
     Mat m_C, m_B;
     double m_sigma = 0.0;
+    double m_sigma0 = 0.0;  ///< the initial step size in units of m_scale
     double m_lazy_gap = 0.0;
     double m_cond = 1.0;
     bool m_eigen_failed = false;
