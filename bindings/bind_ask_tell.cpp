@@ -7,6 +7,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -80,6 +81,22 @@ void bind_ask_tell(::py::module_& m) {
                 ::py::gil_scoped_release release;
                 at.stop();
             })
+        .def(
+            "best",
+            [](const AskTell& at) -> ::py::object {
+                AskTellBest b;
+                if (!at.best(b)) return ::py::none();
+                ::py::dict d;
+                Array x(b.x.size());
+                std::copy(b.x.data(), b.x.data() + b.x.size(), x.mutable_data());
+                d["x"] = x;
+                d["fun"] = b.f;
+                d["violation"] = b.violation;
+                d["feasible"] = b.feasible;
+                d["nfev"] = b.nfev;
+                return d;
+            },
+            "the best point told so far as a dict (x, fun, violation, feasible, nfev), or None before any tell")
         .def("result", [](const AskTell& at) { return result_to_dict(at.result()); });
 }
 

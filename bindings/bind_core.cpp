@@ -72,18 +72,27 @@ bool real_dtype(const ::py::object& a) {
 
 /// A Python objective seen as a miso::Problem. The GIL is taken for each call, so a run can
 /// release it; thread_safe() is false so nothing calls it concurrently.
+///
+/// Optional constraints g(x) <= 0 (python/miso_cpp/constraints.py turns scipy's forms into them
+/// and checks their values): a callable of one point returning (n_ineq,) values, or of an (n, D)
+/// array returning (n, n_ineq) rows. The batch one is called once per evaluate_batch; the
+/// Evaluator then asks for each point's row, in the batch's order.
 class PyProblem final : public Problem {
 public:
     enum class Mode { point, vectorized, batch };
 
-    PyProblem(::py::object fun, Vec lower, Vec upper, Mode mode, std::string name)
+    PyProblem(::py::object fun, Vec lower, Vec upper, Mode mode, std::string name, ::py::object constraints = {},
+              Index n_ineq = 0, bool constraints_batch = false)
         : m_fun(std::move(fun)), m_lower(std::move(lower)), m_upper(std::move(upper)), m_mode(mode),
-          m_name(std::move(name)) {
+          m_name(std::move(name)), m_con(std::move(constraints)), m_n_ineq(m_con ? n_ineq : 0),
+          m_con_batch(constraints_batch) {
         detail::check_bounds(m_lower, m_upper, python_repr);
+        if (m_n_ineq < 0) throw std::invalid_argument("n_ineq must be >= 0, got " + std::to_string(m_n_ineq));
     }
     ~PyProblem() override {
         ::py::gil_scoped_acquire gil;
         m_fun = ::py::object();
+        m_con = ::py::object();
     }
 
     Index dim() const override { return m_lower.size(); }
@@ -113,9 +122,52 @@ public:
         Array points = rows_array(X);  // (n, D)
         ::py::object r = m_mode == Mode::batch ? m_fun(points) : m_fun(points.attr("T"));
         values_of(r, f);
+        if (m_n_ineq > 0 && m_con_batch) {
+            m_cached_X = X;
+            m_cached_G = constraint_rows(m_con(points), X.cols());
+            m_cursor = 0;
+        }
+    }
+
+    Index n_ineq() const override { return m_n_ineq; }
+
+    void constraints(const Eigen::Ref<const Vec>& x, Eigen::Ref<Vec> g) const override {
+        if (m_n_ineq == 0) return;
+        const Index k = m_cached_X.cols();
+        for (Index s = 0; s < k; ++s) {  // the next point of the last batch, else any of them
+            const Index j = (m_cursor + s) % k;
+            if ((m_cached_X.col(j).array() == x.array()).all()) {
+                g = m_cached_G.col(j);
+                m_cursor = j + 1;
+                return;
+            }
+        }
+        ::py::gil_scoped_acquire gil;
+        if (m_con_batch) {
+            Array one({::py::ssize_t(1), static_cast<::py::ssize_t>(x.size())});
+            std::copy(x.data(), x.data() + x.size(), one.mutable_data());
+            g = constraint_rows(m_con(one), 1).col(0);
+        } else {
+            g = constraint_rows(m_con(to_array(x)), 1).col(0);
+        }
     }
 
 private:
+    /// n_ineq x n from the (n, n_ineq) array (or (n_ineq,) for one point) the Python side returns.
+    Mat constraint_rows(const ::py::object& r, Index n) const {
+        Array a = ::py::cast<Array>(r);
+        const bool ok = (a.ndim() == 2 && a.shape(0) == n && a.shape(1) == m_n_ineq) ||
+                        (a.ndim() == 1 && n == 1 && a.shape(0) == m_n_ineq);
+        if (!ok)
+            throw std::invalid_argument("the constraints returned an array of shape " + shape_of(r) + " for " +
+                                        std::to_string(n) + " points; expected (" + std::to_string(n) + ", " +
+                                        std::to_string(m_n_ineq) + ")");
+        Mat G(m_n_ineq, n);
+        for (Index j = 0; j < n; ++j)
+            for (Index k = 0; k < m_n_ineq; ++k) G(k, j) = a.data()[j * m_n_ineq + k];
+        return G;
+    }
+
     /// The objective's value at one point: a real number (float, int, numpy real scalar, a
     /// numbers.Real such as Fraction) or a one-element array of a real dtype. Everything else
     /// (None, bool, str, complex, objects) is refused with the type named, rather than converted.
@@ -182,6 +234,11 @@ private:
     Vec m_lower, m_upper;
     Mode m_mode;
     std::string m_name;
+    ::py::object m_con;
+    Index m_n_ineq;
+    bool m_con_batch;
+    mutable Mat m_cached_X, m_cached_G;  ///< the last batch's points and constraint values
+    mutable Index m_cursor = 0;
 };
 
 }  // namespace
@@ -530,7 +587,8 @@ void bind_core(::py::module_& m) {
 
     m.def(
         "callable_problem",
-        [](::py::object fun, const Array& lower, const Array& upper, const std::string& mode, const std::string& name) {
+        [](::py::object fun, const Array& lower, const Array& upper, const std::string& mode, const std::string& name,
+           ::py::object constraints, Index n_ineq, const std::string& constraints_mode) {
             if (lower.ndim() != 1 || upper.ndim() != 1)
                 throw std::invalid_argument("lower and upper must be 1-D arrays");
             Vec lo = Eigen::Map<const Vec>(lower.data(), lower.shape(0));
@@ -539,10 +597,18 @@ void bind_core(::py::module_& m) {
                                  : mode == "vectorized" ? PyProblem::Mode::vectorized
                                  : mode == "batch"      ? PyProblem::Mode::batch
                                                         : throw std::invalid_argument("unknown mode " + mode);
-            return std::shared_ptr<Problem>(std::make_shared<PyProblem>(std::move(fun), lo, hi, md, name));
+            if (constraints_mode != "point" && constraints_mode != "batch")
+                throw std::invalid_argument("unknown constraints mode " + constraints_mode);
+            if (constraints.is_none()) constraints = ::py::object();
+            return std::shared_ptr<Problem>(std::make_shared<PyProblem>(std::move(fun), lo, hi, md, name,
+                                                                        std::move(constraints), n_ineq,
+                                                                        constraints_mode == "batch"));
         },
         ::py::arg("fun"), ::py::arg("lower"), ::py::arg("upper"), ::py::arg("mode") = "point",
-        ::py::arg("name") = "function");
+        ::py::arg("name") = "function", ::py::arg("constraints") = ::py::none(), ::py::arg("n_ineq") = 0,
+        ::py::arg("constraints_mode") = "point",
+        "a Python objective as a Problem; constraints: g(x) -> (n_ineq,) (mode 'point') or g(X) -> (n, n_ineq) "
+        "for (n, D) rows (mode 'batch'), feasible when every g <= 0");
 
     m.def(
         "classic_problem",

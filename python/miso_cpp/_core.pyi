@@ -145,6 +145,10 @@ class AskTell:
         """
         the pending points as a (k, dim) array
         """
+    def best(self) -> typing.Any:
+        """
+        the best point told so far as a dict (x, fun, violation, feasible, nfev), or None before any tell
+        """
     def result(self) -> dict:
         ...
     def stop(self) -> None:
@@ -167,8 +171,10 @@ class AskTell:
         """
         evaluations told so far
         """
-def callable_problem(fun: typing.Any, lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], mode: str = 'point', name: str = 'function') -> Problem:
-    ...
+def callable_problem(fun: typing.Any, lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], mode: str = 'point', name: str = 'function', constraints: typing.Any = None, n_ineq: typing.SupportsInt | typing.SupportsIndex = 0, constraints_mode: str = 'point') -> Problem:
+    """
+    a Python objective as a Problem; constraints: g(x) -> (n_ineq,) (mode 'point') or g(X) -> (n, n_ineq) for (n, D) rows (mode 'batch'), feasible when every g <= 0
+    """
 def cec2017(func: typing.SupportsInt | typing.SupportsIndex, dim: typing.SupportsInt | typing.SupportsIndex, data_dir: str = '') -> CecProblem:
     """
     CEC2017 function func (1..30) at dimension dim; ValueError for undefined cases.

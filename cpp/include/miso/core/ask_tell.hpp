@@ -13,6 +13,7 @@
 #include "miso/core/problem.hpp"
 #include "miso/core/result.hpp"
 
+#include <cmath>
 #include <condition_variable>
 #include <exception>
 #include <memory>
@@ -46,6 +47,15 @@ struct AskTellProblem {
     }
 };
 
+/// The best point told so far (AskTell::best), in the order the run's result uses.
+struct AskTellBest {
+    Vec x;                   ///< integer variables rounded, as in the Result
+    double f = inf;          ///< its objective value
+    double violation = 0.0;  ///< its total violation Σ max(0, g_k)
+    bool feasible = true;    ///< violation within the run's feasibility tolerance
+    Index nfev = 0;          ///< evaluations told so far
+};
+
 /// Ask/tell interface to an Optimizer.
 ///
 ///     miso::AskTell at("MISO", lower, upper, options);
@@ -72,6 +82,7 @@ public:
         // Validates the options the way run() does, before a thread exists.
         detail::check_run_options(m_problem, m_options, *m_alg);
         m_options.poll = nullptr;  // the caller's loop is the one to interrupt
+        make_record();
         m_empty.resize(m_problem.dim(), 0);
         m_thread = std::thread([this] { work(); });
         wait_for_worker();
@@ -156,6 +167,22 @@ public:
         return m_told;
     }
 
+    /// The best point told so far, at any time after the first tell (false before it). Ranked by
+    /// the record order of the run's constraint handler, the one its Result's best point uses, so
+    /// once done() it is the Result's x, f, violation and feasibility.
+    bool best(AskTellBest& out) const {
+        std::lock_guard<std::mutex> lk(m_mutex);
+        if (!m_record || !m_record->has_best()) return false;
+        out.x = m_record->best_x();
+        for (Index i : m_problem.integer_variables())
+            if (i >= 0 && i < out.x.size()) out.x[i] = std::round(out.x[i]);
+        out.f = m_record->best_f();
+        out.violation = m_record->best_violation();
+        out.feasible = m_record->best_feasible();
+        out.nfev = m_told;
+        return true;
+    }
+
 private:
     enum class State { running, waiting, finished };
 
@@ -190,6 +217,54 @@ private:
         AskTell& m_owner;
         AskTellProblem m_p;
     };
+
+    /// The told values as a Problem: what the record Evaluator evaluates to rank them.
+    class Told final : public Problem {
+    public:
+        explicit Told(const Bridge& p) : m_p(p) {}
+        Index dim() const override { return m_p.dim(); }
+        const Vec& lower() const override { return m_p.lower(); }
+        const Vec& upper() const override { return m_p.upper(); }
+        Index n_ineq() const override { return m_p.n_ineq(); }
+        double feasibility_tolerance() const override { return m_p.feasibility_tolerance(); }
+        double evaluate(const Eigen::Ref<const Vec>& x) const override {
+            (void)x;
+            return f;
+        }
+        void constraints(const Eigen::Ref<const Vec>& x, Eigen::Ref<Vec> out) const override {
+            (void)x;
+            out = g;
+        }
+        double f = inf;
+        Vec g;
+
+    private:
+        const Bridge& m_p;
+    };
+
+    /// A second Evaluator, with the run's constraint handling and tolerance but no stops, keeps
+    /// the best told point by the same record() as the run's own Evaluator (which lives inside
+    /// the run and cannot be read while it runs).
+    void make_record() {
+        EvaluatorOptions eo = detail::evaluator_options(m_problem, m_options);
+        eo.max_evals = 0;
+        eo.stopval = -inf;
+        eo.max_time = 0.0;
+        eo.force_stop = nullptr;
+        m_told_problem = std::make_unique<Told>(m_problem);
+        m_record = std::make_unique<Evaluator>(*m_told_problem, eo);
+        m_record->end_iterations();  // it ranks; it does not feed the handler's schedule
+    }
+
+    void record_told(const Eigen::Ref<const Vec>& f, const Eigen::Ref<const Mat>& g) {
+        Vec x;
+        for (Index j = 0; j < m_request.cols(); ++j) {
+            x = m_request.col(j);
+            m_told_problem->f = f[j];
+            if (g.size() > 0) m_told_problem->g = g.col(j);
+            m_record->evaluate(x);
+        }
+    }
 
     static AskTellProblem make_problem(Vec lower, Vec upper, Index n_ineq) {
         AskTellProblem p;
@@ -252,6 +327,7 @@ private:
                                             std::to_string(m) + ", " + std::to_string(k) +
                                             ") (n_ineq x points: one column per point)");
         }
+        record_told(f, g);
         m_reply_f = f;
         m_reply_g = g;
         m_told += k;
@@ -299,6 +375,8 @@ private:
     std::unique_ptr<Optimizer> m_alg;
     Bridge m_problem;
     RunOptions m_options;
+    std::unique_ptr<Told> m_told_problem;
+    std::unique_ptr<Evaluator> m_record;
     Result m_result;
     std::exception_ptr m_error;
 

@@ -272,6 +272,24 @@ inline void check_run_options(const Problem& problem, const RunOptions& o, const
 
 }  // namespace detail
 
+namespace detail {
+
+/// The Evaluator's options of a run of `problem` with `o` (its budget, stops and constraint handling).
+inline EvaluatorOptions evaluator_options(const Problem& problem, const RunOptions& o) {
+    EvaluatorOptions eo;
+    eo.max_evals = o.max_evals;
+    eo.stopval = o.stopval;
+    eo.max_time = o.max_time;
+    eo.constraint_handling = o.constraint_handling;
+    eo.penalty = o.penalty;
+    eo.penalty_power = o.penalty_power;
+    eo.feasibility_tol = o.feasibility_tol >= 0.0 ? o.feasibility_tol : problem.feasibility_tolerance();
+    eo.force_stop = o.force_stop;
+    return eo;
+}
+
+}  // namespace detail
+
 inline void Optimizer::run_into(const Problem& problem, const RunOptions& o, Result& r) {
     detail::check_run_options(problem, o, *this);
     check_params();
@@ -285,15 +303,7 @@ inline void Optimizer::run_into(const Problem& problem, const RunOptions& o, Res
     // initialize) would otherwise repeat that empty iteration for ever with t held at T = 1.
     Index T = o.max_iter > 0 ? o.max_iter : std::max<Index>(2, (o.max_evals - init_cost + per_iter - 1) / per_iter);
 
-    EvaluatorOptions eo;
-    eo.max_evals = o.max_evals;
-    eo.stopval = o.stopval;
-    eo.max_time = o.max_time;
-    eo.constraint_handling = o.constraint_handling;
-    eo.penalty = o.penalty;
-    eo.penalty_power = o.penalty_power;
-    eo.feasibility_tol = o.feasibility_tol >= 0.0 ? o.feasibility_tol : problem.feasibility_tolerance();
-    eo.force_stop = o.force_stop;
+    EvaluatorOptions eo = detail::evaluator_options(problem, o);
 
     Index total_budget = 0;
     if (o.polish) {
