@@ -50,9 +50,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--run-index", type=int, action="append", default=None,
                    help="run only this run index (repeatable); it gets the same seed as in the full grid")
     r.add_argument("--pop", type=int, default=RUN_DEFAULTS["pop_size"], help="population size N (default %(default)s)")
-    r.add_argument("--iters", type=int, default=RUN_DEFAULTS["max_iter"],
-                   help="iterations T (default %(default)s; 0 with --max-evals)")
-    r.add_argument("--max-evals", type=int, default=0, help="strict evaluation budget per run (default: none)")
+    r.add_argument("--iters", type=int, default=None,
+                   help=f"iterations T (default {RUN_DEFAULTS['max_iter']}, or no limit with --max-evals; "
+                        "0: no limit)")
+    r.add_argument("--max-evals", type=int, default=0,
+                   help="strict evaluation budget per run, alone the whole budget (default: none)")
     r.add_argument("--seed", type=int, default=BASE_SEED, help="base seed (default %(default)s)")
     r.add_argument("--params", default=None, help='JSON {"ALG": {"param": value}} of algorithm parameters')
     from .optimize import constraint_handling_names

@@ -20,7 +20,9 @@ import numpy as np
 from scipy.optimize import Bounds, OptimizeResult
 
 from . import _core, adapters
-from .optimize import _bounds_arrays, _check_run_args, _optimize_result, _run_options
+from .constraints import constraint_set
+from .optimize import (_bounds_arrays, _check_flag, _check_run_args, _optimize_result, _run_options,
+                       _split_equality_tol)
 from .registry import DEFAULT_METHOD, RUN_DEFAULTS
 
 __all__ = ["Optimizer"]
@@ -67,14 +69,21 @@ class Optimizer:
     n_constraints
         Number of inequality constraints g(x) <= 0 whose values you pass to :meth:`tell` (default: the
         problem object's ``n_ineq``, else 0).
-    pop_size, max_iter, max_evals, seed, polish, options, init, stopval, max_time, constraint_handling, record_diagnostics, record_positions
-        As in :func:`miso_cpp.minimize`, with the same validation. With ``stopval`` or ``max_time`` a
-        whole asked batch counts before they stop the run (as for a vectorized objective in ``minimize``).
+    constraints
+        Instead of telling g: constraints in scipy's forms, as in :func:`miso_cpp.minimize`, which
+        :meth:`tell` evaluates at the told points (you tell f only). ``vectorized=True``: their
+        functions take a (D, S) array and return (M, S), as with ``minimize(vectorized=True)``.
+    pop_size, max_iter, max_evals, seed, polish, options, init, x0, sigma0, stopval, max_time, constraint_handling, record_diagnostics, record_positions
+        As in :func:`miso_cpp.minimize`, with the same validation and budget rule (``max_evals`` alone
+        is the budget; neither: T = 500). With ``stopval`` or ``max_time`` a whole asked batch counts
+        before they stop the run (as for a vectorized objective in ``minimize``).
 
     Attributes
     ----------
     done
         True once the run has ended; :attr:`result` is then available.
+    best
+        The best point told so far (any time after the first tell): x, fun, nfev, violation, feasible.
     result
         The :class:`scipy.optimize.OptimizeResult` :func:`miso_cpp.minimize` returns.
 
@@ -89,13 +98,17 @@ class Optimizer:
         bounds: Any = None,
         *,
         n_constraints: int | None = None,
+        constraints: Any = None,
+        vectorized: bool = False,
         pop_size: int = RUN_DEFAULTS["pop_size"],
-        max_iter: int | None = RUN_DEFAULTS["max_iter"],
+        max_iter: int | None = None,
         max_evals: int | None = None,
         seed: int | np.random.Generator | None = None,
         polish: bool = False,
         options: dict[str, Any] | None = None,
         init: Any = None,
+        x0: Any = None,
+        sigma0: float | None = None,
         stopval: float | None = None,
         max_time: float | None = None,
         constraint_handling: str = RUN_DEFAULTS["constraint_handling"],
@@ -106,19 +119,29 @@ class Optimizer:
             raise ValueError("bounds are required: (low, high) pairs, scipy.optimize.Bounds or a problem object")
         name = _check_run_args(method, pop_size, max_iter, max_evals, stopval, constraint_handling)
         desc = _problem_description(bounds, n_constraints)
+        options, equality_tol = _split_equality_tol(options, constraints)
+        cs = constraint_set(constraints, desc["lower"], desc["upper"],
+                            vectorized=_check_flag("vectorized", vectorized), equality_tol=equality_tol)
+        if cs is not None:
+            if n_constraints is not None or desc["n_ineq"]:
+                raise ValueError("constraints= and n_constraints (or a problem object's n_ineq) are both given: with "
+                                 "constraints= the Optimizer evaluates g itself; give one of them")
+            desc["n_ineq"] = cs.n
         run_opts = _run_options(
             desc["lower"].size, bounds if hasattr(bounds, "initial_population") else None, name=name,
             pop_size=pop_size,
             max_iter=max_iter, max_evals=max_evals, seed=seed, polish=polish, options=options, init=init,
             stopval=stopval, max_time=max_time, constraint_handling=constraint_handling,
-            record_diagnostics=record_diagnostics, record_positions=record_positions,
+            record_diagnostics=record_diagnostics, record_positions=record_positions, x0=x0, sigma0=sigma0,
+            lower=desc["lower"], upper=desc["upper"],
         )
-        self._setup(name, desc, run_opts)
+        self._setup(name, desc, run_opts, cs)
 
-    def _setup(self, name: str, desc: dict[str, Any], run_opts: dict[str, Any]) -> None:
+    def _setup(self, name: str, desc: dict[str, Any], run_opts: dict[str, Any], constraints: Any = None) -> None:
         self._method = name
         self._desc = desc
         self._run_opts = run_opts
+        self._constraints = constraints
         self._told: list[tuple[np.ndarray, np.ndarray, np.ndarray | None]] = []
         self._result: OptimizeResult | None = None
         self._stopped = False
@@ -173,6 +196,10 @@ class Optimizer:
             if self._told and Xa.shape == self._told[-1][0].shape and np.array_equal(Xa, self._told[-1][0]):
                 raise ValueError("tell(): these points were already told; tell each ask() once")
             raise ValueError(f"tell(): X has shape {Xa.shape} but ask() returned shape {(k, d)} (one row per point)")
+        if self._constraints is not None:
+            if g is not None:
+                raise ValueError("tell(): g given, but the Optimizer evaluates the constraints= itself; tell X and f")
+            g = self._constraints.batch(Xa) if k else np.empty((0, self.n_constraints))
         fa = np.asarray(f, dtype=float)
         if fa.shape != (k,):
             if fa.size == k and fa.ndim == 2 and 1 in fa.shape:
@@ -200,11 +227,22 @@ class Optimizer:
         self._core.stop()
 
     @property
+    def best(self) -> OptimizeResult:
+        """The best point told so far: ``x``, ``fun``, ``nfev`` (evaluations told), ``violation`` and
+        ``feasible``, ranked as the result ranks them (the constraint handler's order); once
+        :attr:`done`, the result's own. Available after the first :meth:`tell` (ValueError before)."""
+        raw = self._core.best()
+        if raw is None:
+            raise ValueError("best: nothing has been told yet; tell() the values of the first ask()")
+        return OptimizeResult(**raw)
+
+    @property
     def result(self) -> OptimizeResult:
         """The :class:`scipy.optimize.OptimizeResult` of the run, once :attr:`done` (else ValueError)."""
         if self._result is None:
             if not self._core.done:
-                raise ValueError("result: the run is not done; keep asking and telling, or call stop()")
+                raise ValueError("result: the run is not done; keep asking and telling, or call stop() "
+                                 "(.best is the best point so far)")
             self._result = _optimize_result(self._core.result(), self._method)
         return self._result
 
@@ -212,10 +250,10 @@ class Optimizer:
 
     def __getstate__(self) -> dict[str, Any]:
         return {"method": self._method, "desc": self._desc, "run_opts": self._run_opts, "told": self._told,
-                "stopped": self._stopped}
+                "stopped": self._stopped, "constraints": self._constraints}
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        self._setup(state["method"], state["desc"], state["run_opts"])
+        self._setup(state["method"], state["desc"], state["run_opts"], state.get("constraints"))
         for i, (X, f, g) in enumerate(state["told"]):
             pending = self._core.ask()
             if self._core.done or not np.array_equal(pending, X):
@@ -223,7 +261,7 @@ class Optimizer:
                     f"cannot resume: replaying told batch {i} of {len(state['told'])}, the algorithm asked for other "
                     "points (a different miso_cpp build or platform, or a max_time that stopped the replay)"
                 )
-            self.tell(X, f, g)
+            self.tell(X, f, g if self._constraints is None else None)
         if state.get("stopped"):
             self.stop()
 

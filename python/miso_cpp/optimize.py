@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 import warnings
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -11,7 +12,8 @@ import numpy as np
 from scipy.optimize import Bounds, OptimizeResult
 
 from . import _core, adapters, parallel
-from .registry import DEFAULT_METHOD, RUN_DEFAULTS
+from .constraints import constraint_set
+from .registry import DEFAULT_METHOD, RUN_DEFAULTS, iteration_limit
 
 __all__ = ["constraint_handling_names", "methods", "minimize", "method_names"]
 
@@ -201,14 +203,30 @@ def _is_problem_object(fun: Any) -> bool:
     )
 
 
-def _as_core_problem(fun: Any, bounds: Any, vectorized: bool, batched: bool = False) -> tuple[Any, Any]:
+def _as_core_problem(fun: Any, bounds: Any, vectorized: bool, batched: bool = False, constraints: Any = None,
+                     equality_tol: float | None = None) -> tuple[Any, Any]:
     """The C++ Problem to run, and the Python problem object (if any) for its extras.
 
-    ``batched``: ``fun`` maps an (N, D) array to (N,) values (the ``workers`` path)."""
+    ``batched``: ``fun`` maps an (N, D) array to (N,) values (the ``workers`` path). ``constraints``:
+    scipy's forms (:mod:`miso_cpp.constraints`), for a Python objective."""
+
+    def callable_problem(f: Any, lo: np.ndarray, hi: np.ndarray, mode: str, name: str) -> Any:
+        cs = constraint_set(constraints, lo, hi, vectorized=vectorized and not batched, equality_tol=equality_tol)
+        if cs is None or cs.n == 0:
+            return _core.callable_problem(f, lo, hi, mode, name)
+        if cs.vectorized:
+            return _core.callable_problem(f, lo, hi, mode, name, cs.batch, cs.n, "batch")
+        return _core.callable_problem(f, lo, hi, mode, name, cs.point, cs.n, "point")
+
     foreign = adapters.adapt(fun)
     if foreign is not None:
         lo, hi = adapters.bounds_for(foreign, bounds, _bounds_arrays)
-        return _core.callable_problem(foreign.fun, lo, hi, foreign.mode, foreign.name), fun
+        return callable_problem(foreign.fun, lo, hi, foreign.mode, foreign.name), fun
+    if constraints is not None and (isinstance(fun, _core.Problem) or isinstance(getattr(fun, "core_problem", None),
+                                                                                _core.Problem)):
+        raise ValueError(f"constraints= applies to a Python objective; {getattr(fun, 'name', fun)!r} is a C++ problem "
+                         "with its own constraints (wrap its objective and constraints as Python callables to add "
+                         "others)")
     if isinstance(fun, _core.Problem):
         if bounds is not None:
             lo, hi = _bounds_arrays(bounds)
@@ -225,7 +243,7 @@ def _as_core_problem(fun: Any, bounds: Any, vectorized: bool, batched: bool = Fa
             np.column_stack([np.asarray(fun.lower, float), np.asarray(fun.upper, float)])
         )
         name = str(getattr(fun, "name", type(fun).__name__))
-        return _core.callable_problem(adapters.checked_batch(fun.evaluate_batch), lo, hi, "batch", name), fun
+        return callable_problem(adapters.checked_batch(fun.evaluate_batch), lo, hi, "batch", name), fun
     if not callable(fun):
         raise ValueError(f"fun must be callable or a problem object with lower, upper and evaluate_batch, got {fun!r}")
     if bounds is None:
@@ -233,10 +251,10 @@ def _as_core_problem(fun: Any, bounds: Any, vectorized: bool, batched: bool = Fa
     lo, hi = _bounds_arrays(bounds)
     name = str(getattr(fun, "__name__", "function"))
     if batched:
-        return _core.callable_problem(fun, lo, hi, "batch", name), None
+        return callable_problem(fun, lo, hi, "batch", name), None
     if vectorized:
-        return _core.callable_problem(adapters.checked_vectorized(fun), lo, hi, "batch", name), None
-    return _core.callable_problem(fun, lo, hi, "point", name), None
+        return callable_problem(adapters.checked_vectorized(fun), lo, hi, "batch", name), None
+    return callable_problem(fun, lo, hi, "point", name), None
 
 
 def _initial_points(init: Any, problem_obj: Any, dim: int, pop_size: int, seed: int) -> np.ndarray | None:
@@ -271,7 +289,7 @@ def minimize(
     method: str = DEFAULT_METHOD,
     *,
     pop_size: int = RUN_DEFAULTS["pop_size"],
-    max_iter: int | None = RUN_DEFAULTS["max_iter"],
+    max_iter: int | None = None,
     max_evals: int | None = None,
     seed: int | np.random.Generator | None = None,
     vectorized: bool = False,
@@ -285,6 +303,10 @@ def minimize(
     record_diagnostics: bool = False,
     record_positions: bool = False,
     workers: int | Callable[..., Any] = 1,
+    constraints: Any = None,
+    disp: bool | float = False,
+    x0: Any = None,
+    sigma0: float | None = None,
 ) -> OptimizeResult:
     """Minimise ``fun`` over a box with a population method (default: MISO).
 
@@ -313,16 +335,28 @@ def minimize(
     method
         A name from :func:`methods` (case-insensitive).
     pop_size, max_iter
-        N and T of the paper's protocol (30, 500). ``max_iter=None`` or 0 derives T from ``max_evals``.
+        N and T of the paper's protocol (30, 500). ``max_iter`` not given means T = 500 without
+        ``max_evals`` and no iteration limit with it (the budget alone ends the run, as in scipy and
+        NLopt); ``max_iter=0`` is no iteration limit (``max_evals`` is then required).
     max_evals
-        Strict evaluation budget: the run stops mid-iteration when it is spent. With ``max_iter=None``
-        the run spends exactly ``max_evals`` (unless stopval, max_time or the callback stops it), for
-        every method. It must cover the initial population (``pop_size`` evaluations).
+        Strict evaluation budget: the run stops mid-iteration when it is spent. Given alone (or with
+        ``max_iter=0``) the run spends exactly ``max_evals`` (unless stopval, max_time or the callback
+        stops it), for every method; methods with a schedule (MISO's, L-SHADE's population reduction)
+        derive its horizon from the budget. With ``max_iter`` too, whichever ends first. It must cover
+        the initial population (``pop_size`` evaluations).
     seed
         int, ``numpy.random.Generator`` or None (fresh entropy); the seed used is in ``result.seed``.
     callback
-        ``callback(intermediate_result)`` after every iteration (an OptimizeResult with x, fun, nit,
-        nfev); returning True or raising StopIteration stops the run.
+        ``callback(intermediate_result)``, called after every iteration (not after the initial
+        population) with an OptimizeResult holding the best point so far: ``x`` (a copy), ``fun``
+        (its objective value), ``nit`` (iterations done) and ``nfev`` (evaluations so far).
+        Returning True or raising StopIteration stops the run (status FORCED_STOP, the best point
+        kept); any other exception propagates. Example: ``minimize(f, b, callback=lambda r: r.fun < 1e-8)``
+        stops at the first iteration whose best value is below 1e-8 (docs/ask-tell.md).
+    disp
+        True prints one line per iteration (method, iteration, evaluations, best f, as scipy's
+        ``differential_evolution(disp=True)``) and a last line with the outcome; a number ``s`` prints
+        at most one line every ``s`` seconds (and the last).
     polish
         Polish the best point with a local NLopt method inside the same budget: LN_BOBYQA on a box,
         LN_COBYLA given the constraints themselves on a constrained problem (``options`` may set
@@ -331,13 +365,31 @@ def minimize(
     options
         Algorithm parameters by name (see :func:`methods`); choice parameters take their choice name.
         Also ``penalty``, ``penalty_power``, ``feasibility_tol``, ``polish_method``, ``polish_fraction``
-        (the last two only with ``polish=True``). Every value is checked against the parameter's spec
-        (:func:`methods`: range, integer, choices) before the run: an unknown name, a number for a
-        choice, a bool for a real parameter or a non-finite value is a ValueError naming the parameter.
+        (the last two only with ``polish=True``), ``equality_tol`` (only with ``constraints``). Every
+        value is checked against the parameter's spec (:func:`methods`: range, integer, choices) before
+        the run: an unknown name, a number for a choice, a bool for a real parameter or a non-finite
+        value is a ValueError naming the parameter.
     init
         Initial individuals: a (k, D) array (k <= pop_size) that replaces the first k random ones, a
         callable ``init(rng, n) -> (n, D)``, or ``"problem"`` for the problem's own
         ``initial_population(rng, n)``. They are evaluated as part of the initial population.
+    x0
+        A starting point (D,) inside the bounds, evaluated first as one member of the initial
+        population (``init=[x0]``); CMA-ES takes it as its first mean, as pycma's ``x0``.
+    sigma0
+        CMA-ES's absolute initial step size, the same in every coordinate, as pycma's ``sigma0``
+        (the parameter ``sigma0_abs``); without it the step is ``options["sigma0"]`` (0.3) times each
+        coordinate's range. ``minimize(f, b, method="CMAES", x0=x0, sigma0=0.5)`` is
+        ``cma.fmin2(f, x0, 0.5, {"bounds": ...})``; docs/algorithms/cmaes.md.
+    constraints
+        Constraints in scipy's forms: :class:`scipy.optimize.NonlinearConstraint` (``lb <= fun(x) <=
+        ub``, vector-valued), :class:`scipy.optimize.LinearConstraint`, the dict ``{"type": "ineq" |
+        "eq", "fun": fun, "args": ...}`` (``ineq``: ``fun(x) >= 0``), or a list of them; with
+        ``vectorized=True`` their functions get (D, S) arrays too and return (M, S). They become the
+        core's g(x) <= 0 and run through ``constraint_handling``; an equality holds within
+        ``options["equality_tol"]`` (default 1e-4). For Python objectives (callables and problem
+        objects); the result's ``violation`` and ``feasible`` say how the best point stands.
+        docs/constraints.md.
     constraint_handling
         For problems with constraints, one of ``constraint_handling_names()``: ``"penalty"`` (static
         penalty), ``"deb"`` (Deb's feasibility rules), ``"epsilon"`` (Takahama & Sakai's ε-constraint
@@ -374,19 +426,27 @@ def minimize(
     vectorized = _check_flag("vectorized", vectorized)
     if callback is not None and not callable(callback):
         raise ValueError(f"callback must be callable or None, got {callback!r}")
+    show = _progress(name, disp)
+    options, equality_tol = _split_equality_tol(options, constraints)
     batch_fun = parallel.batch_objective(fun, workers, vectorized, _is_problem_object(fun) or adapters.is_foreign(fun))
     try:
         core_problem, problem_obj = _as_core_problem(fun if batch_fun is None else batch_fun, bounds, vectorized,
-                                                     batched=batch_fun is not None)
+                                                     batched=batch_fun is not None, constraints=constraints,
+                                                     equality_tol=equality_tol)
         run_opts = _run_options(
             core_problem.dim, problem_obj, name=name, pop_size=pop_size, max_iter=max_iter, max_evals=max_evals,
             seed=seed, polish=polish, options=options, init=init, stopval=stopval, max_time=max_time,
             constraint_handling=constraint_handling, record_diagnostics=record_diagnostics,
-            record_positions=record_positions,
+            record_positions=record_positions, x0=x0, sigma0=sigma0, lower=core_problem.lower,
+            upper=core_problem.upper,
         )
-        if callback is not None:
+        if callback is not None or show is not None:
 
             def _cb(nit: int, nfev: int, best_f: float, best_x: np.ndarray) -> bool:
+                if show is not None:
+                    show(nit, nfev, best_f)
+                if callback is None:
+                    return False
                 state = OptimizeResult(x=best_x, fun=best_f, nit=nit, nfev=nfev)
                 return bool(callback(state))
 
@@ -396,7 +456,42 @@ def minimize(
     finally:
         if batch_fun is not None:
             batch_fun.close()
-    return _optimize_result(raw, name)
+    result = _optimize_result(raw, name)
+    if show is not None:
+        print(f"{name}: {result.message}; {result.nit} iterations, nfev {result.nfev}, best f {result.fun:.10g}"
+              + ("" if result.feasible else f" (infeasible, violation {result.violation:.3g})"), flush=True)
+    return result
+
+
+def _progress(name: str, disp: Any) -> Callable[[int, int, float], None] | None:
+    """What ``disp`` prints after an iteration: None (off), or a function of (nit, nfev, best f)."""
+    if _is_bool(disp):
+        if not disp:
+            return None
+        every = 0.0
+    else:
+        every = _check_real("disp (True, False or seconds between lines)", disp, low=0.0, high=math.inf,
+                            low_open=True, high_open=True)
+    last = [-math.inf]
+
+    def show(nit: int, nfev: int, best_f: float) -> None:
+        now = time.monotonic()
+        if now - last[0] >= every:
+            last[0] = now
+            print(f"{name} iteration {nit}: nfev {nfev}, best f {best_f:.10g}", flush=True)
+
+    return show
+
+
+def _split_equality_tol(options: Any, constraints: Any) -> tuple[Any, float | None]:
+    """``options`` without ``equality_tol`` (an option of ``constraints=``, read in Python), and its value."""
+    if not isinstance(options, dict) or "equality_tol" not in options:
+        return options, None
+    if constraints is None:
+        raise ValueError("options['equality_tol'] is set but there are no constraints= to apply it to")
+    rest = dict(options)
+    tol = _check_real("equality_tol", rest.pop("equality_tol"), low=0.0, high=math.inf, high_open=True)
+    return rest, tol
 
 
 def _check_run_args(method: str, pop_size: Any, max_iter: Any, max_evals: Any, stopval: Any,
@@ -413,8 +508,8 @@ def _check_run_args(method: str, pop_size: Any, max_iter: Any, max_evals: Any, s
             raise ValueError(f"{label} must be an integer, got {value!r}")
         if value < 0:
             raise ValueError(f"{label} must be >= 0, got {value}")
-    if max_iter in (None, 0) and not max_evals:
-        raise ValueError("no stopping rule: set max_iter or max_evals")
+    if iteration_limit(max_iter, max_evals) == 0 and not max_evals:
+        raise ValueError("no stopping rule: max_iter=0 (no iteration limit) needs max_evals")
     if stopval is not None:
         # -inf is "off"; +inf would stop at the first point, NaN never.
         _check_real("stopval", stopval, high=math.inf, high_open=True, allow=(-math.inf,))
@@ -423,7 +518,8 @@ def _check_run_args(method: str, pop_size: Any, max_iter: Any, max_evals: Any, s
 
 def _run_options(dim: int, problem_obj: Any, *, name: str, pop_size: int, max_iter: Any, max_evals: Any,
                  seed: Any, polish: Any, options: Any, init: Any, stopval: Any, max_time: Any,
-                 constraint_handling: str, record_diagnostics: Any, record_positions: Any) -> dict[str, Any]:
+                 constraint_handling: str, record_diagnostics: Any, record_positions: Any, x0: Any = None,
+                 sigma0: Any = None, lower: Any = None, upper: Any = None) -> dict[str, Any]:
     """The options dict the C++ run (and miso::AskTell) reads, every value checked; the seed is resolved
     here."""
     polish = _check_flag("polish", polish)
@@ -432,10 +528,16 @@ def _run_options(dim: int, problem_obj: Any, *, name: str, pop_size: int, max_it
     if max_time is not None:
         max_time = _check_real("max_time (seconds; None for no limit)", max_time, low=0.0, high=math.inf)
     run_extra, params = _run_options_from(options, name, polish)
+    if sigma0 is not None:
+        params = _with_sigma0(name, params, sigma0)
+    if x0 is not None:
+        if init is not None:
+            raise ValueError("x0 and init are both given: x0 is the initial individual init=[x0]; give one of them")
+        init = _checked_x0(x0, lower, upper)
     run_seed = _seed_of(seed)
     run_opts: dict[str, Any] = {
         "pop_size": int(pop_size),
-        "max_iter": int(max_iter or 0),
+        "max_iter": iteration_limit(max_iter, max_evals),
         "max_evals": int(max_evals or 0),
         "seed": run_seed,
         "constraint_handling": constraint_handling,
@@ -453,6 +555,40 @@ def _run_options(dim: int, problem_obj: Any, *, name: str, pop_size: int, max_it
     if points is not None:
         run_opts["init"] = points
     return run_opts
+
+
+#: The parameter ``sigma0=`` sets: an absolute initial step size (CMA-ES's, as pycma's sigma0).
+_SIGMA0_PARAM = "sigma0_abs"
+
+
+def _with_sigma0(method: str, params: dict[str, Any], sigma0: Any) -> dict[str, Any]:
+    specs = next(m for m in _core.methods() if m["name"] == method)["params"]
+    if not any(p["name"] == _SIGMA0_PARAM for p in specs):
+        having = [m["name"] for m in _core.methods() if any(p["name"] == _SIGMA0_PARAM for p in m["params"])]
+        raise ValueError(f"sigma0 (an absolute initial step size) applies to {', '.join(having)}, not {method}")
+    for clash in (_SIGMA0_PARAM, "sigma0"):
+        if clash in params:
+            raise ValueError(f"sigma0={sigma0!r} and options[{clash!r}] are both given: sigma0 is the absolute "
+                             "initial step (options['sigma0_abs']), options['sigma0'] the step relative to each "
+                             "range; give one")
+    value = _check_real("sigma0 (absolute initial step size)", sigma0, low=0.0, high=math.inf, low_open=True,
+                        high_open=True)
+    return {**params, _SIGMA0_PARAM: value}
+
+
+def _checked_x0(x0: Any, lower: Any, upper: Any) -> np.ndarray:
+    lo, hi = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
+    try:
+        x = np.asarray(x0, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"x0 must be a point of {lo.size} real numbers, got {x0!r}") from None
+    if x.shape != lo.shape:
+        raise ValueError(f"x0 must have shape ({lo.size},), got {x.shape}")
+    outside = np.flatnonzero(~((x >= lo) & (x <= hi)))
+    if outside.size:
+        i = int(outside[0])
+        raise ValueError(f"x0[{i}] = {float(x[i])!r} is outside the bounds [{float(lo[i])!r}, {float(hi[i])!r}]")
+    return x[None, :].copy()
 
 
 def _optimize_result(raw: dict[str, Any], name: str) -> OptimizeResult:

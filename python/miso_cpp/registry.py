@@ -21,6 +21,7 @@ __all__ = [
     "REFERENCE",
     "RUN_DEFAULTS",
     "SOTA_ALGORITHMS",
+    "iteration_limit",
     "tagged",
 ]
 
@@ -28,6 +29,20 @@ _METHODS: list[dict[str, Any]] = _core.methods()
 
 #: The run options' defaults (N, T, penalty, polish fraction, ...), as C++ has them.
 RUN_DEFAULTS: dict[str, Any] = dict(_core.run_defaults())
+
+
+def iteration_limit(max_iter: int | None, max_evals: int | None) -> int:
+    """The iteration limit T of a run (0: none), the one budget rule of every Python entry point.
+
+    ``max_iter`` when given (0 explicitly: no limit); otherwise no limit when an evaluation budget
+    ``max_evals`` is given (the budget alone ends the run, as in scipy and NLopt; methods with a
+    schedule derive its horizon from the budget), else the paper's T = ``RUN_DEFAULTS["max_iter"]``.
+    With both given, whichever ends first. miso::opt applies the same rule to ``set_maxeval``.
+    """
+    if max_iter is not None:
+        return int(max_iter)
+    return 0 if max_evals else int(RUN_DEFAULTS["max_iter"])
+
 
 #: The method the comparisons are made against (the paper's proposal) and the one it extends.
 REFERENCE: str = next(m["name"] for m in _METHODS if "proposed" in m["tags"])

@@ -98,7 +98,7 @@ def test_nan_and_inf_are_treated_as_minimize_treats_them():
 
 
 def test_same_validation_as_minimize():
-    for kw in (dict(pop_size=1), dict(max_iter=None), dict(max_iter=-1), dict(options={"nope": 1}),
+    for kw in (dict(pop_size=1), dict(max_iter=0), dict(max_iter=-1), dict(options={"nope": 1}),
                dict(constraint_handling="x"), dict(seed=-3)):
         with pytest.raises(ValueError):
             miso_cpp.minimize(sphere_plus, BOUNDS, "MISO", **kw)
@@ -258,3 +258,140 @@ def test_documented_ask_sizes_are_current():
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     assert mod.current_doc_table() == mod.table(), "regenerate with: python tools/ask_tell_table.py --write"
+
+
+# ---- watching a run: Optimizer.best, disp, the callback -------------------------------------------
+
+@pytest.mark.parametrize("method", miso_cpp.method_names())
+def test_best_is_the_best_told_so_far_and_the_result_at_the_end(method):
+    opt = Optimizer(method, BOUNDS, pop_size=10, max_evals=150, seed=6, polish=True)
+    with pytest.raises(ValueError, match="nothing has been told yet"):
+        opt.best
+    with pytest.raises(ValueError, match=r"\.best is the best point so far"):
+        opt.result
+    lowest = np.inf
+    while not opt.done:
+        X = opt.ask()
+        f = np.array([sphere_plus(x) for x in X])
+        opt.tell(X, f)
+        lowest = min(lowest, f.min())
+        best = opt.best
+        assert best.fun == lowest and best.nfev == opt.nfev and best.feasible and best.violation == 0.0
+        assert sphere_plus(best.x) == best.fun
+    res = opt.result
+    assert (best.fun, best.nfev) == (res.fun, res.nfev) and best.x.tobytes() == res.x.tobytes()
+
+
+@pytest.mark.parametrize("handler", miso_cpp.optimize.constraint_handling_names())
+def test_best_ranks_as_the_result_under_every_handler(handler):
+    p = miso_cpp.engineering("rolling_bearing")  # integer variable: best.x is rounded as result.x is
+    opt = Optimizer("MISO", p, pop_size=10, max_evals=400, seed=12, constraint_handling=handler)
+    seen = []
+    while not opt.done:
+        X = opt.ask()
+        opt.tell(X, [p(x) for x in X], [p.constraints(x) for x in X])
+        seen.append(opt.best)
+    res = opt.result
+    assert seen[-1].x.tobytes() == res.x.tobytes()
+    assert (seen[-1].fun, seen[-1].violation, seen[-1].feasible) == (res.fun, res.violation, res.feasible)
+    assert all(b.x[2] == np.round(b.x[2]) for b in seen)
+
+
+def test_disp_prints_a_line_per_iteration(capsys):
+    miso_cpp.minimize(sphere_plus, BOUNDS, "SO", pop_size=6, max_iter=4, seed=1, disp=True)
+    lines = capsys.readouterr().out.splitlines()
+    assert [line.split(":")[0] for line in lines[:4]] == [f"SO iteration {t}" for t in (1, 2, 3, 4)]
+    assert "nfev 12, best f" in lines[0]
+    assert lines[-1].startswith("SO: maximum number of iterations reached; 4 iterations, nfev 30, best f")
+    assert len(lines) == 5
+    miso_cpp.minimize(sphere_plus, BOUNDS, "SO", pop_size=6, max_iter=4, seed=1, disp=3600)
+    assert len(capsys.readouterr().out.splitlines()) == 2  # the first iteration and the outcome
+    miso_cpp.minimize(sphere_plus, BOUNDS, "SO", pop_size=6, max_iter=4, seed=1)
+    assert capsys.readouterr().out == ""
+    for bad in ("yes", -1.0, 0, None):
+        with pytest.raises(ValueError, match="disp"):
+            miso_cpp.minimize(sphere_plus, BOUNDS, "SO", max_iter=2, disp=bad)
+
+
+def test_callback_contract():
+    states = []
+    r = miso_cpp.minimize(sphere_plus, BOUNDS, "MISO", pop_size=8, max_iter=6, seed=2, callback=states.append)
+    assert [s.nit for s in states] == [1, 2, 3, 4, 5, 6]
+    assert [s.nfev for s in states] == [8 * (t + 1) for t in range(1, 7)]
+    assert all(sphere_plus(s.x) == s.fun for s in states)
+    assert states[-1].fun == r.fun and all(a.fun >= b.fun for a, b in zip(states, states[1:]))
+    stopped = miso_cpp.minimize(sphere_plus, BOUNDS, "MISO", pop_size=8, max_iter=6, seed=2,
+                                callback=lambda s: s.nit == 3)
+    assert stopped.nit == 3 and stopped.status == -5 and "callback" in stopped.message
+
+    def raise_stop(s):
+        raise StopIteration
+
+    assert miso_cpp.minimize(sphere_plus, BOUNDS, "MISO", pop_size=8, max_iter=6, seed=2,
+                             callback=raise_stop).nit == 1
+
+
+# ---- CMA-ES: x0 and an absolute sigma0, as pycma takes them --------------------------------------
+
+CMA_BOX = [(-4.0, 4.0)] * 5
+X0 = np.array([1.0, -2.0, 0.5, 3.0, -0.25])
+
+
+def test_cmaes_x0_is_the_first_mean():
+    opt = Optimizer("CMAES", CMA_BOX, x0=X0, sigma0=1e-3, seed=1, max_iter=3)
+    first = opt.ask()
+    np.testing.assert_array_equal(first, X0[None, :])  # x0 itself, evaluated first
+    opt.tell(first, (first**2).sum(axis=1))
+    second = opt.ask()
+    assert second.shape[0] > 1 and np.abs(second - X0).max() < 1e-2  # the first generation, centred on x0
+    free = Optimizer("CMAES", CMA_BOX, sigma0=1e-3, seed=1, max_iter=3).ask()
+    assert np.abs(free - X0).max() > 0.5
+
+
+def test_cmaes_sigma0_is_the_absolute_initial_step():
+    steps = []
+    for s in (1e-3, 2e-2):
+        opt = Optimizer("CMAES", CMA_BOX, x0=X0, sigma0=s, seed=7, max_iter=3)
+        opt.tell(opt.ask(), [0.0])
+        steps.append((opt.ask() - X0) / s)
+    np.testing.assert_allclose(steps[0], steps[1], rtol=1e-9)  # the same draws, scaled by sigma0
+    assert 0.3 < np.std(steps[0]) < 3.0
+
+
+def test_cmaes_absolute_sigma0_is_the_relative_one_on_an_even_box():
+    box = [(-4.0, 4.0)] * 5  # range 8, a power of two: sigma0_abs = 8 * sigma0 exactly
+    f = lambda x: float(((x - 1.0) ** 2).sum())  # noqa: E731
+    rel = miso_cpp.minimize(f, box, "CMAES", max_evals=2000, seed=5, options={"sigma0": 0.25})
+    ab = miso_cpp.minimize(f, box, "CMAES", max_evals=2000, seed=5, sigma0=2.0)
+    via_options = miso_cpp.minimize(f, box, "CMAES", max_evals=2000, seed=5, options={"sigma0_abs": 2.0})
+    for r in (ab, via_options):
+        assert r.x.tobytes() == rel.x.tobytes() and r.fun == rel.fun and r.nfev == rel.nfev
+        assert r.history["best"].tobytes() == rel.history["best"].tobytes()
+
+
+def test_cmaes_defaults_keep_their_bits():
+    # Measured before x0/sigma0 existed: the relative default and init's first mean are unchanged.
+    p = miso_cpp.classic("sphere", 5, shift=1.0)
+    r = miso_cpp.minimize(p, method="CMAES", max_iter=20, seed=3)
+    assert (r.fun.hex(), r.nfev, r.x[0].hex()) == ("0x1.0e69adde59ffbp-12", 630, "0x1.024d8a33eda80p+0")
+    r = miso_cpp.minimize(p, method="CMAES", max_evals=3000, seed=4, init=np.full((1, 5), 0.5))
+    assert (r.fun.hex(), r.nfev, r.x[0].hex()) == ("0x1.e63a77d4d2444p-47", 3000, "0x1.fffffd15e5fe3p-1")
+    same = miso_cpp.minimize(p, method="CMAES", max_evals=3000, seed=4, x0=np.full(5, 0.5))
+    assert same.x.tobytes() == r.x.tobytes() and same.fun == r.fun
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(method="MISO", sigma0=0.5), "sigma0 .* applies to CMAES, not MISO"),
+    (dict(method="CMAES", sigma0=0.5, options={"sigma0": 0.3}), "both given"),
+    (dict(method="CMAES", sigma0=0.0), "sigma0"),
+    (dict(method="CMAES", sigma0="big"), "sigma0"),
+    (dict(method="CMAES", x0=[9.0, 0, 0, 0, 0]), r"x0\[0\] = 9.0 is outside the bounds"),
+    (dict(method="CMAES", x0=[0.0, 0.0]), r"x0 must have shape \(5,\)"),
+    (dict(method="CMAES", x0=X0, init=X0[None, :]), "x0 and init are both given"),
+])
+def test_x0_sigma0_errors(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        miso_cpp.minimize(sphere_plus, CMA_BOX, max_iter=3, **kwargs)
+    method = kwargs.pop("method")
+    with pytest.raises(ValueError, match=match):
+        Optimizer(method, CMA_BOX, max_iter=3, **kwargs)

@@ -227,7 +227,7 @@ def test_diagnostics():
         ({"bounds": [(0, 1)], "pop_size": 1}, "pop_size 1 is too small"),
         ({"bounds": [(0, 1)], "pop_size": 2.5}, "pop_size must be an integer"),
         ({"bounds": [(0, 1)], "max_evals": -3}, "max_evals must be >= 0"),
-        ({"bounds": [(0, 1)], "max_iter": None}, "no stopping rule"),
+        ({"bounds": [(0, 1)], "max_iter": 0}, "no stopping rule"),
         ({"bounds": [(0, 1)], "options": {"nope": 1}}, "unknown parameter 'nope'"),
         ({"bounds": [(0, 1)], "options": {"branch_test": "x"}}, "expected one of: temp, q"),
         ({"bounds": [(0, 1)], "options": {"c2": -1.0}}, "invalid value -1 for parameter 'c2'"),

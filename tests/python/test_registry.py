@@ -48,11 +48,12 @@ def test_run_defaults_are_the_cpp_ones_everywhere():
     assert d["constraint_handling"] == "penalty" and d["polish_method"] == "auto" and d["penalty_power"] == 2.0
     sig = inspect.signature(miso_cpp.minimize).parameters
     assert sig["pop_size"].default == d["pop_size"]
-    assert sig["max_iter"].default == d["max_iter"]
+    # max_iter not given: the paper's T, or no iteration limit with max_evals (registry.iteration_limit)
+    assert sig["max_iter"].default is None and registry.iteration_limit(None, None) == d["max_iter"]
     assert sig["constraint_handling"].default == d["constraint_handling"]
     assert sig["method"].default == registry.DEFAULT_METHOD
     ask = inspect.signature(miso_cpp.Optimizer.__init__).parameters
-    assert ask["pop_size"].default == d["pop_size"] and ask["max_iter"].default == d["max_iter"]
+    assert ask["pop_size"].default == d["pop_size"] and ask["max_iter"].default is None
     assert PAPER_BUDGET["pop_size"] == d["pop_size"] and PAPER_BUDGET["max_iter"] == d["max_iter"]
     assert Task("MISO", "classic:sphere:2", 0, 0).pop_size == d["pop_size"]
     assert reproduce.Plan("p", [], 1).max_iter == d["max_iter"]

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from .suites import ENGINEERING_ORDER, MAX_DIM, ProblemInfo, expand_spec, get_suite, key_info
-from ..registry import RUN_DEFAULTS
+from ..registry import RUN_DEFAULTS, iteration_limit
 
 __all__ = [
     "PAPER_BUDGET",
@@ -282,7 +282,7 @@ def make_grid(
     run_indices: Sequence[int] | None = None,
     base_seed: int = 0,
     pop_size: int = PAPER_BUDGET["pop_size"],
-    max_iter: int | None = PAPER_BUDGET["max_iter"],
+    max_iter: int | None = None,
     max_evals: int | None = None,
     params: dict[str, dict[str, Any]] | None = None,
     constraint_handling: str = RUN_DEFAULTS["constraint_handling"],
@@ -290,7 +290,9 @@ def make_grid(
 ) -> list[Task]:
     """Every (algorithm, problem, run) task of a grid, problems outermost.
 
-    ``params`` maps an algorithm name to its parameters. ``run_indices`` selects single runs
+    The budget follows :func:`miso_cpp.registry.iteration_limit`: ``max_evals`` alone is the
+    budget (no iteration limit), neither gives the paper's T = 500, both end at whichever comes
+    first. ``params`` maps an algorithm name to its parameters. ``run_indices`` selects single runs
     (e.g. ``[7]`` to redo run 7 alone; it gets the same seed as inside the full grid).
     """
     from miso_cpp import method_names
@@ -313,10 +315,10 @@ def make_grid(
             raise ValueError(f"{label} must be an integer in [{low}, {high}], got {value!r}")
         if not low <= value <= high:
             raise ValueError(f"{label} must be an integer in [{low}, {high}], got {value!r}")
-    max_iter = int(max_iter or 0)
     max_evals = int(max_evals or 0)
+    max_iter = iteration_limit(max_iter, max_evals)
     if not max_iter and not max_evals:
-        raise ValueError("no budget: set max_iter (T) or max_evals")
+        raise ValueError("no budget: max_iter=0 (no iteration limit) needs max_evals")
     from miso_cpp.optimize import constraint_handling_names
 
     handlers = tuple(constraint_handling_names())
