@@ -103,6 +103,16 @@ class _Part:
         return b
 
 
+class _Linear:
+    """x -> A x for a (D,) point or a (D, S) array (a class, so that an Optimizer with it pickles)."""
+
+    def __init__(self, A: Any):
+        self.A = np.atleast_2d(np.asarray(A, dtype=float))
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        return self.A @ x
+
+
 def _parts(constraints: Any) -> list[_Part]:
     items = list(constraints) if isinstance(constraints, (list, tuple)) else [constraints]
     parts = []
@@ -114,8 +124,7 @@ def _parts(constraints: Any) -> list[_Part]:
             parts.append(_Part(f"{where} (NonlinearConstraint)", c.fun, c.lb, c.ub))
         elif isinstance(c, LinearConstraint):
             A = c.A.toarray() if hasattr(c.A, "toarray") else np.asarray(c.A, dtype=float)
-            A = np.atleast_2d(np.asarray(A, dtype=float))
-            parts.append(_Part(f"{where} (LinearConstraint)", lambda x, A=A: A @ x, c.lb, c.ub))
+            parts.append(_Part(f"{where} (LinearConstraint)", _Linear(A), c.lb, c.ub))
         elif isinstance(c, dict):
             unknown = [k for k in c if k not in _DICT_KEYS]
             if unknown:

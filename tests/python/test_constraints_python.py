@@ -290,3 +290,14 @@ def test_bad_equality_tol_and_misplaced_constraints():
         miso_cpp.minimize(miso_cpp.engineering("spring"), constraints=eq, **FAST)
     with pytest.raises(ValueError, match="both given"):
         Optimizer("MISO", BOX, constraints=eq, n_constraints=1)
+
+
+def test_linear_constraint_and_optimizer_pickle():
+    cons = [LinearConstraint([[1.0, 1.0]], 1.0, np.inf), {"type": "eq", "fun": _sum_at_least_one}]
+    r = miso_cpp.minimize(sphere, BOX, constraints=cons, **FAST)
+    assert r.feasible and abs(r.x.sum() - 1.0) <= EQUALITY_TOL
+    opt = Optimizer("MISO", BOX, constraints=cons, pop_size=8, max_iter=4, seed=3)
+    X = opt.ask()
+    opt.tell(X, (X**2).sum(axis=1))
+    clone = pickle.loads(pickle.dumps(opt))
+    assert clone.ask().tobytes() == opt.ask().tobytes() and clone.best.fun == opt.best.fun
