@@ -159,7 +159,7 @@ private:
         const bool ok = (a.ndim() == 2 && a.shape(0) == n && a.shape(1) == m_n_ineq) ||
                         (a.ndim() == 1 && n == 1 && a.shape(0) == m_n_ineq);
         if (!ok)
-            throw std::invalid_argument("the constraints returned an array of shape " + shape_of(r) + " for " +
+            throw std::invalid_argument("the constraints returned an array of shape " + shape_of(a) + " for " +
                                         std::to_string(n) + " points; expected (" + std::to_string(n) + ", " +
                                         std::to_string(m_n_ineq) + ")");
         Mat G(m_n_ineq, n);
