@@ -80,9 +80,18 @@ TEST_CASE("ask/tell equals run for every registered algorithm") {
                 if (p->n_ineq() > 0) o.constraint_handling = ConstraintHandling::deb;
                 const Result direct = info.make()->run(*p, o);
                 AskTell at(info.make(), AskTellProblem::like(*p), o);
+                AskTellBest best;
+                CHECK_FALSE(at.best(best));  // nothing told yet
                 const Result told = drive(at, *p);
                 check_same(direct, told);
                 CHECK(at.told() == direct.nfev);
+                // Once done, the best told point is the Result's.
+                REQUIRE(at.best(best));
+                CHECK(best.x == direct.x);
+                CHECK(best.f == direct.f);
+                CHECK(best.violation == direct.violation);
+                CHECK(best.feasible == direct.feasible);
+                CHECK(best.nfev == direct.nfev);
             }
         }
     }
