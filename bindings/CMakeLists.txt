@@ -14,6 +14,15 @@ file(GLOB MISO_BINDING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c
 pybind11_add_module(_core MODULE ${MISO_BINDING_SOURCES})
 target_link_libraries(_core PRIVATE miso::miso)
 target_compile_definitions(_core PRIVATE MISO_VERSION_STRING="${PROJECT_VERSION}")
+# The CEC kernels: one source of their own, compiled without LTO (whose unit-wide inlining limits
+# would otherwise decide what is inlined into them) and with FMA contraction as GCC's default
+# (the kernels' bits are defined with it, whatever -std the build uses). The other sources see
+# only their declarations.
+target_compile_definitions(_core PRIVATE MISO_CEC_KERNELS_EXTERN)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/cec_kernels.cpp PROPERTIES
+    COMPILE_OPTIONS "-fno-lto;-ffp-contract=fast")
+endif()
 
 if(SKBUILD)
   install(TARGETS _core DESTINATION miso_cpp)

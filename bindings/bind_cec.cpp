@@ -9,9 +9,11 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace miso::py {
 
@@ -94,6 +96,25 @@ void bind_cec(pyb::module_& m) {
         pyb::arg("func"), pyb::arg("dim"), pyb::arg("data_dir") = "",
         "CEC2022 function func (1..12) at dimension dim; ValueError for undefined cases.");
     m.def("cec2017_available", &Cec2017::available, "(func, dim) pairs with official CEC2017 data.");
+    m.def("cec_kernel", [] { return std::string(cec_kernel_name(cec_kernel())); },
+          "The kernel CEC problems evaluate with: plain, generic, avx2 or avx512.");
+    m.def("set_cec_kernel",
+          [](const std::string& name) { set_cec_kernel(detail::cec::cec_kernel_parse(name, "kernel")); },
+          pyb::arg("kernel"), "Chooses the CEC kernel (process-wide); ValueError if unknown or not on this CPU.");
+    m.def("cec_kernels_available", [] {
+            std::vector<std::string> out;
+            for (CecKernel k : cec_kernels_available()) out.emplace_back(cec_kernel_name(k));
+            return out;
+        }, "The CEC kernels this CPU can run (plain and generic always).");
+    m.def("cec_kernel_builds", [] {
+            std::map<std::string, std::map<std::string, std::string>> out;
+            for (const auto& [k, b] : cec_kernel_builds()) {
+                const std::string unit = b.unit;
+                out[cec_kernel_name(k)] = {{"isa", b.isa}, {"unit", unit.substr(unit.find_last_of("/\\") + 1)}};
+            }
+            return out;
+        }, "For each vectorised kernel compiled into the module: the instruction set its code was compiled\n"
+           "for ('isa') and the source file that compiled it ('unit').");
     m.def("cec2022_available", &Cec2022::available, "(func, dim) pairs with official CEC2022 data.");
 }
 

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <random>
 #include <memory>
@@ -154,8 +155,9 @@ TEST_CASE("kernels: the differences between them are bounded; none depends on th
     // Random points, points near the optimum and near the box corners, for every case. Each
     // available kernel against the organisers' loop (Plain): within the official 1e-10 relative
     // (docs/cec.md gives the measured worst and where it comes from: rounding differences
-    // amplified by HGBat's sqrt(|r2^2 - s^2|) close to o). AVX2 and AVX-512 only widen the vectors across
-    // points, so where both exist they must agree bit for bit. A point's value must not depend
+    // amplified by HGBat's sqrt(|r2^2 - s^2|) close to o). AVX2 and AVX-512 compile the same
+    // operations in the same order and only widen the vectors across points, so where both
+    // exist they must agree bit for bit. A point's value must not depend
     // on the batch it is evaluated in (size, position): that is what makes results independent
     // of the thread count.
     std::mt19937_64 gen(11);
@@ -216,6 +218,55 @@ TEST_CASE("kernels: the differences between them are bounded; none depends on th
         MESSAGE(std::string(miso::cec_kernel_name(k)) << ": worst relative difference to the organisers' loop " << w
                                                        << " at " << worst_at[k]);
     CHECK(compared > 0);
+}
+
+// The CPU's own flags (Linux), read independently of the library's detection.
+static std::vector<std::string> cpu_flags() {
+    std::ifstream in("/proc/cpuinfo");
+    std::string line;
+    while (std::getline(in, line))
+        if (line.rfind("flags", 0) == 0) {
+            std::istringstream words(line.substr(line.find(':') + 1));
+            return {std::istream_iterator<std::string>(words), std::istream_iterator<std::string>()};
+        }
+    return {};
+}
+
+TEST_CASE("every kernel this CPU's flags allow is available (and so run by the tests above)") {
+    const auto flags = cpu_flags();
+    if (flags.empty()) {
+        MESSAGE("no /proc/cpuinfo flags: the available kernels are the library's own detection");
+        return;
+    }
+    auto has = [&](const char* f) { return std::find(flags.begin(), flags.end(), f) != flags.end(); };
+    std::vector<miso::CecKernel> want{miso::CecKernel::Plain, miso::CecKernel::Generic};
+#if defined(MISO_CEC_X86_KERNELS)
+    if (has("avx2") && has("fma")) want.push_back(miso::CecKernel::Avx2);
+    if (has("avx2") && has("fma") && has("avx512f")) want.push_back(miso::CecKernel::Avx512);
+#endif
+    const auto got = miso::cec_kernels_available();
+    std::string names;
+    for (miso::CecKernel k : got) names += std::string(names.empty() ? "" : ", ") + miso::cec_kernel_name(k);
+    MESSAGE("kernels run on this CPU: " << names);
+    CHECK(got == want);
+}
+
+TEST_CASE("each vectorised kernel is compiled for its instruction set") {
+    const auto builds = miso::cec_kernel_builds();
+#if defined(MISO_CEC_X86_KERNELS)
+    REQUIRE(builds.size() == 3);
+#else
+    REQUIRE(builds.size() == 1);
+#endif
+    const std::map<miso::CecKernel, std::string> isa{{miso::CecKernel::Generic, "baseline"},
+                                                     {miso::CecKernel::Avx2, "avx2 fma"},
+                                                     {miso::CecKernel::Avx512, "avx512f avx2 fma"}};
+    for (const auto& [k, b] : builds) {
+        CAPTURE(miso::cec_kernel_name(k));
+        CHECK(b.isa == isa.at(k));
+        // Header-only use: the kernels are compiled in the including source file.
+        CHECK(std::filesystem::path(b.unit).filename() == "test_cec.cpp");
+    }
 }
 
 TEST_CASE("kernel selection: available kernels, MISO_CEC_KERNEL, unsupported choices") {

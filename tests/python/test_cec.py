@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import csv
 import hashlib
-import inspect
+import platform
 import sys
 from collections import defaultdict
 from pathlib import Path
@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import miso_cpp
-from miso_cpp import cec
+from miso_cpp import _core, cec
 from reference_data import REFERENCE, cec_points
 
 REF = REFERENCE / "cec"
@@ -157,20 +157,11 @@ def test_batch_evaluation_makes_no_python_calls():
 
 
 def test_minimize_runs_without_python_calls_per_evaluation():
-    if not hasattr(miso_cpp, "minimize"):
-        pytest.skip("miso_cpp.minimize not available in this build")
     p = miso_cpp.cec2017(5, 10)
-    params = inspect.signature(miso_cpp.minimize).parameters
-    kwargs = {}
-    for name in ("max_evals", "maxfev", "max_fes", "max_nfev", "budget"):
-        if name in params:
-            kwargs[name] = 5000
-            break
-    if "seed" in params:
-        kwargs["seed"] = 1
+    kwargs = {"max_evals": 5000, "seed": 1}
     result, calls = _count_python_calls(lambda: miso_cpp.minimize(p, **kwargs))
-    nfev = getattr(result, "nfev", None) or getattr(result, "n_evals", None)
-    assert nfev is not None and nfev >= 1000
+    nfev = result.nfev
+    assert 1000 <= nfev <= 5000
     # A Python objective costs at least one Python call per evaluation; a C++ problem only the
     # fixed overhead of the minimize() wrapper.
     assert calls < nfev / 10, (calls, nfev)
@@ -201,18 +192,114 @@ def _probe(kernel, func, dim, X):
                           capture_output=True, text=True, env=env)
 
 
-@pytest.mark.parametrize("kernel", ["plain", "generic", "avx2", "avx512"])
+def _cpu_flags() -> set[str]:
+    """The CPU's flags as Linux reports them (empty elsewhere)."""
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return set()
+    for line in text.splitlines():
+        if line.startswith("flags"):
+            return set(line.split(":", 1)[1].split())
+    return set()
+
+
+X86 = platform.machine().lower() in ("x86_64", "amd64")
+CPU_FLAGS = _cpu_flags()
+# What each kernel needs from the CPU; plain and generic run everywhere.
+KERNEL_NEEDS = {"plain": set(), "generic": set(), "avx2": {"avx2", "fma"}, "avx512": {"avx2", "fma", "avx512f"}}
+
+
+def _cpu_has(kernel: str) -> bool:
+    if kernel in ("avx2", "avx512") and not X86:
+        return False
+    return KERNEL_NEEDS[kernel] <= CPU_FLAGS
+
+
+# Test ids say whether this CPU runs the kernel, so the output shows which ones were exercised.
+KERNEL_CASES = [pytest.param(k, id=f"{k}-{'run' if _cpu_has(k) else 'cpu-lacks-it'}") for k in KERNEL_NEEDS]
+
+
+@pytest.mark.skipif(not CPU_FLAGS, reason="needs /proc/cpuinfo to know the CPU's flags")
+def test_the_available_kernels_are_the_ones_the_cpu_flags_allow():
+    assert _core.cec_kernels_available() == [k for k in KERNEL_NEEDS if _cpu_has(k)]
+
+
+@pytest.mark.parametrize("kernel", KERNEL_CASES)
+def test_every_kernel_reproduces_every_reference_value(reference, kernel):
+    """Each kernel the CPU has, chosen in the process, against all 1 140 official values; a kernel
+    the CPU lacks is refused with a ValueError naming it."""
+    values, points = reference
+    saved = _core.cec_kernel()
+    if not _cpu_has(kernel):
+        with pytest.raises(ValueError, match=f"CEC kernel {kernel} is not supported by this CPU"):
+            _core.set_cec_kernel(kernel)
+        assert _core.cec_kernel() == saved
+        return
+    try:
+        _core.set_cec_kernel(kernel)
+        assert _core.cec_kernel() == kernel
+        n = 0
+        for (suite, func, dim), by_id in values.items():
+            p = make(suite, func, dim)
+            X = points[f"{suite}_f{func}_d{dim}"]
+            want = np.array([by_id[i] for i in range(len(X))])
+            got = p(X)
+            assert_close(got, want)
+            if kernel == "plain":
+                np.testing.assert_array_equal(got, want)  # the organisers' loop, bit for bit
+            n += len(X)
+        assert n == 1140
+    finally:
+        _core.set_cec_kernel(saved)
+
+
+def test_avx2_and_avx512_give_the_same_bits():
+    """They compile the same operations in the same order; only the vector width differs."""
+    kernels = _core.cec_kernels_available()
+    if "avx512" not in kernels:
+        assert not _cpu_has("avx512")
+        return
+    rng = np.random.default_rng(3)
+    saved = _core.cec_kernel()
+    try:
+        for suite, cases in (("cec2017", _core.cec2017_available()), ("cec2022", _core.cec2022_available())):
+            for func, dim in cases:
+                p = make(suite, func, dim)
+                X = np.vstack([rng.uniform(-100, 100, (40, dim)), p.shift + rng.uniform(-1e-3, 1e-3, (9, dim))])
+                _core.set_cec_kernel("avx2")
+                a = p(X)
+                _core.set_cec_kernel("avx512")
+                b = p(X)
+                np.testing.assert_array_equal(a, b, err_msg=p.name)
+    finally:
+        _core.set_cec_kernel(saved)
+
+
+@pytest.mark.skipif(not X86, reason="the AVX2 and AVX-512 kernels are compiled on x86-64 only")
+def test_the_module_kernels_are_compiled_apart_for_their_isa():
+    """What the module was built with, whatever CPU runs this: each vectorised kernel is the code
+    of the module's own kernel source, compiled for its instruction set."""
+    assert _core.cec_kernel_builds() == {
+        "generic": {"isa": "baseline", "unit": "cec_kernels.cpp"},
+        "avx2": {"isa": "avx2 fma", "unit": "cec_kernels.cpp"},
+        "avx512": {"isa": "avx512f avx2 fma", "unit": "cec_kernels.cpp"},
+    }
+
+
+@pytest.mark.parametrize("kernel", KERNEL_CASES)
 def test_every_kernel_through_the_environment(reference, kernel):
-    """MISO_CEC_KERNEL forces a kernel; each one reproduces the official values (a kernel the CPU
-    lacks is refused with a ValueError naming it)."""
+    """MISO_CEC_KERNEL forces a kernel; each one the CPU has reproduces the official values, one
+    the CPU lacks is refused with a ValueError naming it."""
     values, points = reference
     for func, dim in [(5, 10), (10, 30), (17, 50), (20, 30), (26, 100), (27, 10)]:
         X = points[f"cec2017_f{func}_d{dim}"]
         want = np.array([values[("cec2017", func, dim)][i] for i in range(len(X))])
         run = _probe(kernel, func, dim, X)
-        if kernel in ("avx2", "avx512") and run.returncode != 0 and f"this CPU has no {kernel} support" in run.stderr:
-            assert "ValueError: MISO_CEC_KERNEL=" in run.stderr
-            pytest.skip(f"this CPU has no {kernel}")
+        if not _cpu_has(kernel):
+            assert run.returncode != 0
+            assert f"ValueError: MISO_CEC_KERNEL={kernel}: this CPU has no {kernel} support" in run.stderr
+            return
         assert run.returncode == 0, run.stderr
         got = np.array([float(v) for v in run.stdout.strip().split(",")])
         assert_close(got, want)
@@ -224,3 +311,8 @@ def test_bad_kernel_name_is_a_value_error():
     run = _probe("sse9", 1, 10, np.zeros((1, 10)))
     assert run.returncode != 0
     assert "ValueError" in run.stderr and "got 'sse9'" in run.stderr
+
+
+def test_bad_kernel_name_in_process_is_a_value_error():
+    with pytest.raises(ValueError, match="kernel must be one of plain, generic, avx2, avx512, got 'sse9'"):
+        _core.set_cec_kernel("sse9")
