@@ -1,7 +1,17 @@
 #!/usr/bin/env python3
 """Speed of the CEC2017 / CEC2022 functions, side by side in one run.
 
-Methods (evaluations per second, per function and dimension, on one population of N points,
+Default (--package): the installed miso_cpp package as users get it (run it with the Python that
+has the wheel installed; `pip install .` builds it). For every function: the organisers'-style
+per-point loop (CecProblem.evaluate_plain) and evaluate_batch with every kernel the CPU has, chosen
+in the process with miso_cpp._core.set_cec_kernel (the same as MISO_CEC_KERNEL=plain|generic|avx2|
+avx512), on one population of N points. Thread CPU time per call including the Python call, best
+and median of --reps interleaved repetitions. Writes bench/results/cec_speed.csv and cec_speed.md.
+
+    python bench/bench_cec.py [--points 30] [--reps 7] [--min-seconds 0.02] [--dims 10,30,50,100]
+
+--cpp: the same functions through a small C++ program compiled from the headers, with a roofline
+(writes cec_speed_cpp.csv and cec_speed_cpp.md). Its methods (evaluations per second, per function and dimension, on one population of N points,
 N = 30 by default as in the paper's protocol):
   plain          - per-point loop in the style of the organisers' code (their double loop for
                    the rotation, libm calls): CecKernel::Plain, compiled from the same sources
@@ -14,9 +24,9 @@ roofline part times, for every basic function at D = 100, the rotation alone and
 evaluation, next to the FMA peak and clock measured on the same core.
 
 The C++ part (bench/bench_cec.cpp) is compiled here with the same flags as a Release build
-(-O3 -DNDEBUG, no -march). Writes bench/results/cec_speed.csv and cec_speed.md.
+(-O3 -DNDEBUG, no -march).
 
-    python bench/bench_cec.py [--points 30] [--reps 7] [--min-seconds 0.02] [--dims 10,30,50,100] [--opfunu]
+    python bench/bench_cec.py --cpp [--points 30] [--reps 7] [--min-seconds 0.02] [--dims 10,30,50,100] [--opfunu]
 """
 from __future__ import annotations
 
@@ -129,7 +139,10 @@ def main(argv=None) -> int:
     ap.add_argument("--opfunu-points", type=int, default=100)
     ap.add_argument("--exe", type=Path, help="a bench_cec already built (e.g. by the release preset) instead of compiling")
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results")
+    ap.add_argument("--cpp", action="store_true", help="time the C++ program built from the headers (and the roofline)")
     args = ap.parse_args(argv)
+    if not args.cpp:
+        return package_main(args)
 
     load_before = loadavg()
     started = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
@@ -168,7 +181,7 @@ def main(argv=None) -> int:
     load_after = loadavg()
 
     args.out.mkdir(parents=True, exist_ok=True)
-    with open(args.out / "cec_speed.csv", "w", newline="") as fh:
+    with open(args.out / "cec_speed_cpp.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["suite", "func", "dim", "method", "median_per_s", "best_per_s"])
         for (suite, func, dim), r in rows.items():
@@ -263,9 +276,109 @@ def main(argv=None) -> int:
     for (suite, func, dim), r in rows.items():
         cells = [f"{med(r, m):.3g} ({best(r, m):.3g})" if m in r else "n/a" for m in methods]
         lines.append(f"| {suite} | {func} | {dim} | " + " | ".join(cells) + f" | {med(r, best_batch) / med(r, 'plain'):.2f} |")
-    (args.out / "cec_speed.md").write_text("\n".join(lines) + "\n")
+    (args.out / "cec_speed_cpp.md").write_text("\n".join(lines) + "\n")
     for (suite, dim), v in sorted(summary.items()):
         print(f"{suite} D={dim}: {best_batch} / plain = {v:.2f}")
+    print(f"wrote {args.out / 'cec_speed_cpp.md'}")
+    return 0
+
+
+def package_main(args) -> int:
+    """The installed package: evaluate_plain against evaluate_batch with every kernel."""
+    import miso_cpp
+    from miso_cpp import _core
+
+    kernels = [k for k in _core.cec_kernels_available() if k != "plain"]
+    saved = _core.cec_kernel()
+    dims17 = [int(d) for d in args.dims.split(",")]
+    cases = [("cec2017", f, d) for f, d in _core.cec2017_available() if d in dims17]
+    cases += [("cec2022", f, d) for f, d in _core.cec2022_available() if d in (10, 20)]
+    methods = ["plain"] + [f"batch_{k}" for k in kernels]
+    rng = np.random.default_rng(1)
+
+    def rate(fn, n_points: int) -> float:
+        calls, t0 = 0, time.thread_time()
+        while True:
+            fn()
+            calls += 1
+            t = time.thread_time() - t0
+            if t >= args.min_seconds:
+                return calls * n_points / t
+
+    load_before = loadavg()
+    started = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    rows: dict = {}
+    try:
+        for suite, func, dim in cases:
+            p = getattr(miso_cpp, suite)(func, dim)
+            X = rng.uniform(-100.0, 100.0, (args.points, dim))
+            got: dict = defaultdict(list)
+            for _ in range(args.reps):  # interleaved: every method once per round
+                got["plain"].append(rate(lambda: p.evaluate_plain(X), args.points))
+                for k in kernels:
+                    _core.set_cec_kernel(k)
+                    got[f"batch_{k}"].append(rate(lambda: p.evaluate_batch(X), args.points))
+            rows[(suite, func, dim)] = {m: (float(np.median(v)), max(v)) for m, v in got.items()}
+    finally:
+        _core.set_cec_kernel(saved)
+    load_after = loadavg()
+
+    args.out.mkdir(parents=True, exist_ok=True)
+    with open(args.out / "cec_speed.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["suite", "func", "dim", "method", "median_per_s", "best_per_s"])
+        for (suite, func, dim), r in rows.items():
+            for m, (med, best) in r.items():
+                w.writerow([suite, func, dim, m, f"{med:.6g}", f"{best:.6g}"])
+    flags = cpu_flags()
+    builds = _core.cec_kernel_builds()
+    lines = [
+        "# CEC function evaluation speed: the installed package",
+        "",
+        f"Measured side by side in one run ({started}) with miso_cpp {miso_cpp.__version__} installed from a wheel "
+        "built by `pip wheel .` (the build users get: LTO, hidden visibility; the CEC kernels compiled in their own "
+        "source, see docs/cec.md). Population N = " + str(args.points) + f", {args.reps} interleaved repetitions per "
+        f"method, each at least {args.min_seconds} s of thread CPU time, including the Python call; figures are "
+        "evaluations per second, **median** (best in the CSV).",
+        "",
+        f"CPU: {cpu_model()}, {os.cpu_count()} logical CPUs, AVX2 {'yes' if 'avx2' in flags else 'no'}, "
+        f"FMA {'yes' if 'fma' in flags else 'no'}, AVX-512F {'yes' if 'avx512f' in flags else 'no'}. "
+        "Kernels as built: " + ", ".join(f"{k}: {b['isa']} ({b['unit']})" for k, b in builds.items()) + ".",
+        "",
+        "Command: `python bench/bench_cec.py" + (f" --reps {args.reps}" if args.reps != 7 else "") + "`",
+        "",
+        f"Load (`/proc/loadavg`) before: `{load_before}`; after: `{load_after}`. The machine is shared (2 cores); "
+        "thread CPU time rather than wall time keeps the figures comparable, and every method of a row was "
+        "measured in the same interleaved rounds.",
+        "",
+        "Methods: plain = `evaluate_plain(X)`, the organisers'-style per-point loop (their double loop for the "
+        "rotation, a libm call per element; `CecKernel::Plain`); batch_<kernel> = `evaluate_batch(X)` with that "
+        "kernel (`set_cec_kernel`, the same as `MISO_CEC_KERNEL=<kernel>`).",
+        "",
+        "## Geometric means over functions (ratios against the plain loop)",
+        "",
+    ]
+    head = ["suite", "D", "plain/s"] + [f"{m}/s" for m in methods[1:]] + [f"{m} / plain" for m in methods[1:]]
+    head += [f"min {methods[-1]} / plain (F)"]
+    lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    by_sd: dict = defaultdict(list)
+    for (suite, func, dim), r in rows.items():
+        by_sd[(suite, dim)].append((func, r))
+    for (suite, dim), items in by_sd.items():
+        gm = {m: geomean([r[m][0] for _, r in items]) for m in methods}
+        ratios = [geomean([r[m][0] / r["plain"][0] for _, r in items]) for m in methods[1:]]
+        worst = min(items, key=lambda fr: fr[1][methods[-1]][0] / fr[1]["plain"][0])
+        cells = [f"{gm[m]:.3g}" for m in methods] + [f"{x:.2f}" for x in ratios]
+        cells.append(f"{worst[1][methods[-1]][0] / worst[1]['plain'][0]:.2f} (F{worst[0]})")
+        lines.append(f"| {suite} | {dim} | " + " | ".join(cells) + " |")
+    lines += ["", "## Per function (median evaluations per second)", ""]
+    head = ["suite", "F", "D"] + methods + [f"{methods[-1]} / plain"]
+    lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for (suite, func, dim), r in rows.items():
+        cells = [f"{r[m][0]:.3g}" for m in methods]
+        lines.append(f"| {suite} | {func} | {dim} | " + " | ".join(cells) + f" | {r[methods[-1]][0] / r['plain'][0]:.2f} |")
+    (args.out / "cec_speed.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines[: lines.index("## Per function (median evaluations per second)")]))
     print(f"wrote {args.out / 'cec_speed.md'}")
     return 0
 

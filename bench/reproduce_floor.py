@@ -3,7 +3,7 @@
 
 A finished ``reproduce --full`` store holds every run's evaluations and thread CPU time. The floor of a
 block is what its evaluations alone cost at the fastest rates the CEC kernels reach on this machine
-(bench/results/cec_speed.csv, best of the repetitions, one thread on one population of 30 points), with
+(bench/results/cec_speed_cpp.csv, best of the repetitions, one thread on one population of 30 points), with
 no optimizer work at all:
 
 - a method that hands whole populations to the objective pays the ``batch_<kernel>`` rate of the
@@ -84,7 +84,7 @@ def uav_call_cost(n: int, seconds: float = 1.0) -> float:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--store", required=True, help="runs.sqlite of a finished reproduce --full")
-    ap.add_argument("--rates", default=str(HERE / "results" / "cec_speed.csv"))
+    ap.add_argument("--rates", default=str(HERE / "results" / "cec_speed_cpp.csv"))
     ap.add_argument("--cores", type=int, default=2)
     ap.add_argument("--goal", type=float, default=1200.0, help="goal wall time, seconds")
     ap.add_argument("--out", default=str(HERE / "results" / "reproduce_floor.md"))
