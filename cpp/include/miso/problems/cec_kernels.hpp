@@ -632,14 +632,12 @@ MISO_CEC_INLINE void rotate_points(const double* M, Index d, const double* Y, In
     }
 }
 
-
 #if MISO_CEC_ISA_LEVEL == 0
 inline constexpr Index kRotBlock = 4;
 inline constexpr bool kFma = false;
 /// Plain C++ register blocks (the baseline build; the compiler vectorises the lanes).
 template <int R>
-MISO_CEC_INLINE void rotate_rows(const double* M, Index d, const double* Y, Index ld, double* Z, Index i,
-                                         Index j0) {
+MISO_CEC_INLINE void rotate_rows(const double* M, Index d, const double* Y, Index ld, double* Z, Index i, Index j0) {
     constexpr int JB = 4;
     double acc[R][JB];
     for (int r = 0; r < R; ++r)
@@ -658,8 +656,7 @@ MISO_CEC_INLINE void rotate_rows(const double* M, Index d, const double* Y, Inde
 inline constexpr Index kRotBlock = 8;
 inline constexpr bool kFma = true;
 template <int R>
-MISO_CEC_INLINE void rotate_rows(const double* M, Index d, const double* Y,
-                                                                         Index ld, double* Z, Index i, Index j0) {
+MISO_CEC_INLINE void rotate_rows(const double* M, Index d, const double* Y, Index ld, double* Z, Index i, Index j0) {
     __m256d acc[R][2];
     for (int r = 0; r < R; ++r) acc[r][0] = acc[r][1] = _mm256_setzero_pd();
     for (Index k = 0; k < d; ++k) {
@@ -681,9 +678,7 @@ MISO_CEC_INLINE void rotate_rows(const double* M, Index d, const double* Y,
 inline constexpr Index kRotBlock = 16;
 inline constexpr bool kFma = true;
 template <int R>
-MISO_CEC_INLINE void rotate_rows(const double* M, Index d,
-                                                                                   const double* Y, Index ld,
-                                                                                   double* Z, Index i, Index j0) {
+MISO_CEC_INLINE void rotate_rows(const double* M, Index d, const double* Y, Index ld, double* Z, Index i, Index j0) {
     __m512d acc[R][2];
     for (int r = 0; r < R; ++r) acc[r][0] = acc[r][1] = _mm512_setzero_pd();
     for (Index k = 0; k < d; ++k) {
