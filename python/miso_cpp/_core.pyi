@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AskTell', 'CecProblem', 'EngineeringProblem', 'Problem', 'callable_problem', 'cec2017', 'cec2017_available', 'cec2022', 'cec2022_available', 'check_bounds', 'classic_names', 'classic_problem', 'constraint_handling_names', 'engineering_problem_names', 'engineering_variants', 'make_engineering', 'methods', 'run', 'run_defaults']
+__all__: list[str] = ['AskTell', 'CecProblem', 'EngineeringProblem', 'Problem', 'callable_problem', 'cec2017', 'cec2017_available', 'cec2022', 'cec2022_available', 'cec_kernel', 'cec_kernel_builds', 'cec_kernels_available', 'check_bounds', 'classic_names', 'classic_problem', 'constraint_handling_names', 'engineering_problem_names', 'engineering_variants', 'make_engineering', 'methods', 'run', 'run_defaults', 'set_cec_kernel']
 class Problem:
     """
     A box-bounded problem implemented in C++ (or a wrapped callable).
@@ -185,6 +185,19 @@ def cec2022_available() -> list[tuple[int, int]]:
     """
     (func, dim) pairs with official CEC2022 data.
     """
+def cec_kernel() -> str:
+    """
+    The kernel CEC problems evaluate with: plain, generic, avx2 or avx512.
+    """
+def cec_kernel_builds() -> dict[str, dict[str, str]]:
+    """
+    For each vectorised kernel compiled into the module: the instruction set its code was compiled
+    for ('isa') and the source file that compiled it ('unit').
+    """
+def cec_kernels_available() -> list[str]:
+    """
+    The CEC kernels this CPU can run (plain and generic always).
+    """
 def check_bounds(lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
     """
     the library's bounds check (ValueError naming the first bad bound), with Python's number format
@@ -220,5 +233,9 @@ def run(method: str, problem: Problem, options: dict) -> dict:
 def run_defaults() -> dict:
     """
     the defaults of the run options (RunOptions{} in C++)
+    """
+def set_cec_kernel(kernel: str) -> None:
+    """
+    Chooses the CEC kernel (process-wide); ValueError if unknown or not on this CPU.
     """
 __version__: str = '0.1.0'
