@@ -35,9 +35,10 @@ namespace miso {
 /// Which code evaluates the CEC functions. Plain: the organisers' per-point loops and libm calls
 /// (bit-identical to their code, the slowest). Generic: the vectorised kernels compiled for the
 /// build's baseline instruction set. Avx2, Avx512: the same kernels compiled for AVX2+FMA or
-/// AVX-512 (x86 with GCC or Clang), chosen at run time when the CPU has them. Values differ
-/// between kernels by rounding only (docs/cec.md gives the measured bounds); for a given kernel
-/// they do not depend on the batch size, the position of a point in it or the thread count.
+/// AVX-512 (x86 with GCC or Clang), chosen at run time when the CPU has them. Avx2 and Avx512
+/// give identical bits; Generic (no FMA) and Plain differ from them by rounding only (docs/cec.md
+/// gives the measured bounds); for a given kernel values do not depend on the batch size, the
+/// position of a point in it or the thread count.
 enum class CecKernel { Plain, Generic, Avx2, Avx512 };
 
 inline const char* cec_kernel_name(CecKernel k) {
