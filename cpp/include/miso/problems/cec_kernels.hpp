@@ -58,9 +58,8 @@ MISO_CEC_ENTRY MISO_CEC_EXACT_NOINLINE void cos2pi_row(const double* src, double
 
 
 // The Weierstrass kernel's cosines: cos2pi inlined into the kernel, where (levels >= 1) the
-// compiler contracts a*b + c into FMA as it sees fit. These are the bits the released AVX2
-// kernel gives for Weierstrass, kept so that seeded results do not change; every other kernel
-// calls cos2pi_row.
+// compiler contracts a*b + c into FMA as in the rest of the kernels: the bits the seeded
+// results were computed with for Weierstrass. Every other kernel calls cos2pi_row.
 MISO_CEC_INLINE void cos2pi_row_fused(const double* src, double mult, Index w, double* out) {
     for (Index j = 0; j < w; ++j) out[j] = cos2pi(mult * src[j]);
     int huge = 0;
