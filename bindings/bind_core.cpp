@@ -439,7 +439,7 @@ namespace {
 
 ::py::list methods() {
     ::py::list out;
-    for (const auto& a : algorithms()) {
+    for (const auto& a : all_algorithms()) {
         ::py::dict d;
         d["name"] = a.name;
         d["summary"] = a.summary;
@@ -557,7 +557,9 @@ void bind_core(::py::module_& m) {
 
     m.def("run", &run, ::py::arg("method"), ::py::arg("problem"), ::py::arg("options"),
           "run a registered method on a problem; returns a dict (see miso_cpp.minimize)");
-    m.def("methods", &methods, "the registered methods with their parameters, tags and paper column");
+    m.def("methods", &methods,
+          "the registered methods (the built-in ones, then those registered at run time) with their parameters, "
+          "tags and paper column");
     m.def("run_defaults", &run_defaults, "the defaults of the run options (RunOptions{} in C++)");
     m.def("constraint_handling_names", &constraint_handler_names, "the registered constraint handlers' names");
     m.def(

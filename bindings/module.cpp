@@ -34,4 +34,5 @@ PYBIND11_MODULE(_core, m) {
     miso::py::bind_cec(m);
     miso::py::bind_engineering(m);
     miso::py::bind_ask_tell(m);
+    miso::py::bind_plugins(m);
 }

@@ -11,6 +11,7 @@ from .ask_tell import Optimizer
 from .cec import cec2017, cec2022, cec_available
 from .engineering import engineering, engineering_problems, engineering_variants
 from .optimize import method_names, methods, minimize
+from .plugins import register_method, unregister_method
 from .problems import classic
 
 __all__ = [
@@ -27,4 +28,10 @@ __all__ = [
     "method_names",
     "methods",
     "minimize",
+    "register_method",
+    "unregister_method",
 ]
+
+from . import community as _community  # noqa: E402 - registers pycma's and nevergrad's methods when installed
+
+_community.register_installed()

@@ -38,11 +38,14 @@ def _csv(text: str) -> list[str]:
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="miso-cpp", description="Reproduce and extend the MISO paper's experiments.")
+    _plugin_arg(p, None)
     sub = p.add_subparsers(dest="command", required=True)
 
-    sub.add_parser("list", help="the registered algorithms and the problem suites of this build")
+    _plugin_arg(sub.add_parser("list", help="the registered algorithms and the problem suites of this build"),
+                argparse.SUPPRESS)
 
     r = sub.add_parser("run", help="run a grid of algorithms x problems x runs into the results store")
+    _plugin_arg(r, argparse.SUPPRESS)
     r.add_argument("--algorithms", default="all", help="comma-separated names, or 'all' (default)")
     r.add_argument("--problems", nargs="+", required=True,
                    help="problem specs: cec2022:F1-F12:10, cec2017:all:30, engineering:all, uav, classic:sphere:10")
@@ -86,6 +89,7 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--parquet", default=None)
 
     rp = sub.add_parser("reproduce", help="run the paper's experiments, print the tables, write the figures")
+    _plugin_arg(rp, argparse.SUPPRESS)
     mode = rp.add_mutually_exclusive_group()
     mode.add_argument("--quick", action="store_true", help="CEC2022 D=10 + welded beam, every method of the paper, 5 runs")
     mode.add_argument("--full", action="store_true", help="the whole paper (30 runs of N=30, T=500)")
@@ -110,6 +114,21 @@ def build_parser() -> argparse.ArgumentParser:
 
     sub.add_parser("uav", help="the Table 17 UAV experiment (options: miso-cpp uav --help)", add_help=False)
     return p
+
+
+def _plugin_arg(p: argparse.ArgumentParser, default: object) -> None:
+    # (Given before or after the command: a subcommand's absent option must not reset the main one's.)
+    p.add_argument("--plugin", action="append", metavar="MODULE", default=default,
+                   help="import MODULE first, which registers its methods (miso_cpp.register_method); repeatable. "
+                        "Installed packages' methods (entry point group miso_cpp.methods) load by themselves")
+
+
+def _load_plugins(a: argparse.Namespace) -> None:
+    from . import plugins
+
+    plugins.load_entry_points()
+    for module in getattr(a, "plugin", None) or []:
+        plugins.load_plugin(module)
 
 
 def _executor_args(p: argparse.ArgumentParser) -> None:
@@ -361,6 +380,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     a = parser.parse_args(args_list)
     try:
+        _load_plugins(a)
         if a.command == "list":
             return _cmd_list()
         if a.command == "run":

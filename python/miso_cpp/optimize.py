@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import Bounds, OptimizeResult
 
-from . import _core, adapters, parallel
+from . import _core, adapters, parallel, plugins
 from .registry import DEFAULT_METHOD, RUN_DEFAULTS
 
 __all__ = ["constraint_handling_names", "methods", "minimize", "method_names"]
@@ -123,7 +123,11 @@ def _run_options_from(options: Any, method: str, polish: bool) -> tuple[dict[str
 
 
 def methods() -> list[dict[str, Any]]:
-    """The registered methods: name, one-line summary and parameters (name, default, doc, range/choices)."""
+    """The registered methods: name, one-line summary and parameters (name, default, doc, range/choices).
+
+    The built-in methods first, then those registered with :func:`miso_cpp.register_method` (tag
+    ``"plugin"``), including the installed packages' (entry point group ``miso_cpp.methods``)."""
+    plugins.load_entry_points()
     return _core.methods()
 
 
@@ -134,7 +138,7 @@ def constraint_handling_names() -> list[str]:
 
 def method_names() -> list[str]:
     """Names accepted by ``minimize(method=...)`` and ``miso::opt`` (case-insensitive)."""
-    return [m["name"] for m in _core.methods()]
+    return [m["name"] for m in methods()]
 
 
 def _canonical_method(method: str) -> str:
@@ -144,7 +148,8 @@ def _canonical_method(method: str) -> str:
     for n in names:
         if n.lower() == method.lower():
             return n
-    raise ValueError(f"unknown method {method!r}; available: {', '.join(names)}")
+    failed = "".join(f" ({e})" for e in plugins.entry_point_errors())
+    raise ValueError(f"unknown method {method!r}; available: {', '.join(names)}{failed}")
 
 
 def _bounds_arrays(bounds: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -429,6 +434,9 @@ def _run_options(dim: int, problem_obj: Any, *, name: str, pop_size: int, max_it
     polish = _check_flag("polish", polish)
     record_diagnostics = _check_flag("record_diagnostics", record_diagnostics)
     record_positions = _check_flag("record_positions", record_positions)
+    if record_positions and plugins.is_plugin(name):
+        raise ValueError(f"record_positions is not available for the plugin method {name}: its batches are "
+                         "the plugin's own, not a population")
     if max_time is not None:
         max_time = _check_real("max_time (seconds; None for no limit)", max_time, low=0.0, high=math.inf)
     run_extra, params = _run_options_from(options, name, polish)

@@ -13,6 +13,7 @@ from . import _core
 __all__ = [
     "ABLATION",
     "BASELINE",
+    "BUILTIN_METHODS",
     "DEFAULT_METHOD",
     "NLOPT_ALGORITHMS",
     "PAPER_ALGORITHMS",
@@ -32,6 +33,10 @@ RUN_DEFAULTS: dict[str, Any] = dict(_core.run_defaults())
 #: The method the comparisons are made against (the paper's proposal) and the one it extends.
 REFERENCE: str = next(m["name"] for m in _METHODS if "proposed" in m["tags"])
 BASELINE: str = next(m["name"] for m in _METHODS if "baseline" in m["tags"])
+
+#: Every built-in method, in registry order: the methods registered at run time
+#: (:func:`miso_cpp.register_method`, tag ``"plugin"``) are listed by :func:`miso_cpp.methods` after these.
+BUILTIN_METHODS: tuple[str, ...] = tuple(m["name"] for m in _METHODS if "plugin" not in m["tags"])
 
 #: The registry's first entry: the method ``minimize`` and the CLI run by default.
 DEFAULT_METHOD: str = _METHODS[0]["name"]

@@ -13,7 +13,8 @@ from scipy.optimize import Bounds, OptimizeResult
 
 import miso_cpp
 
-METHODS = miso_cpp.method_names()
+# The built-in methods' contract (plugins choose their own batches: tests/python/test_plugins.py).
+METHODS = list(miso_cpp.registry.BUILTIN_METHODS)
 SHIFT = np.array([1.5, -2.0, 0.25, 3.0])
 BOUNDS = [(-5.0, 5.0)] * 4
 

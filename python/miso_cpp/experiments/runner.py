@@ -110,16 +110,22 @@ def _stop_processes(pool: ProcessPoolExecutor) -> None:
             p.join(timeout=5)
 
 
-def run_task(task: Task, minimize: Callable[..., Any] | None = None) -> dict[str, Any]:
+def run_task(task: Task, minimize: Callable[..., Any] | None = None,
+             plugins: Sequence[tuple[Any, ...]] = ()) -> dict[str, Any]:
     """Run one task and return its record (what the store keeps).
 
     ``minimize`` stands in for :func:`miso_cpp.minimize` (tests drive the pipeline with a tiny
-    optimizer); it gets the same arguments.
+    optimizer); it gets the same arguments. ``plugins``: the parent's plugin registrations
+    (:func:`miso_cpp.plugins.portable`), registered here first when this process lacks them (a
+    spawned worker).
     """
     import json
 
     import miso_cpp
+    from miso_cpp import plugins as plugin_registry
     from miso_cpp.optimize import _initial_points
+
+    plugin_registry.ensure(plugins)
 
     problem, extra = make_problem(task.problem)
     info = problem_info(task.problem)
@@ -405,6 +411,9 @@ def _run_pool(executor: str | Executor, n_workers: int, todo: Sequence[Task],
     else:
         pool = executor  # type: ignore[assignment]
     processes = own and isinstance(pool, ProcessPoolExecutor)
+    from miso_cpp.plugins import portable
+
+    registrations = portable() if not isinstance(pool, (_InlineExecutor, ThreadPoolExecutor)) else ()
     pending: set[Any] = set()
     interrupted = False
     try:
@@ -419,7 +428,7 @@ def _run_pool(executor: str | Executor, n_workers: int, todo: Sequence[Task],
                 if t is None:
                     exhausted = True
                     break
-                pending.add(pool.submit(run_task, t))
+                pending.add(pool.submit(run_task, t, None, registrations))
             if not pending:
                 break
             done, _ = wait(pending, return_when=FIRST_COMPLETED)

@@ -21,6 +21,7 @@
 #include "miso/algorithms/sca.hpp"
 #include "miso/algorithms/so.hpp"
 #include "miso/algorithms/woa.hpp"
+#include "miso/core/external.hpp"
 #include "miso/core/registry.hpp"
 
 namespace miso {
@@ -71,9 +72,64 @@ inline const std::vector<AlgorithmInfo>& algorithms() {
     return table;
 }
 
-/// A new optimizer by registry name (case-insensitive), e.g. "MISO", "so", "GWO".
+/// The methods registered at run time (register_algorithm), in registration order.
+inline std::vector<AlgorithmInfo> registered_algorithms() {
+    auto& r = detail::external_registry();
+    std::lock_guard<std::mutex> lk(r.mutex);
+    return r.entries;
+}
+
+/// Every method: the built-in table, then the methods registered at run time.
+inline std::vector<AlgorithmInfo> all_algorithms() {
+    std::vector<AlgorithmInfo> all = algorithms();
+    for (auto& a : registered_algorithms()) all.push_back(std::move(a));
+    return all;
+}
+
+/// Adds a method at run time (an ExternalAlgorithm, say) under its own name. A name that a
+/// built-in or an already registered method has (case-insensitive) is refused.
+inline void register_algorithm(AlgorithmInfo info) {
+    if (info.name.empty() || !info.make) throw std::invalid_argument("register_algorithm: a name and a factory are needed");
+    const std::string key = detail::lower_case(info.name);
+    for (const auto& a : algorithms())
+        if (detail::lower_case(a.name) == key)
+            throw std::invalid_argument("method name '" + info.name + "' is taken by the built-in method " + a.name);
+    auto& r = detail::external_registry();
+    std::lock_guard<std::mutex> lk(r.mutex);
+    for (const auto& a : r.entries)
+        if (detail::lower_case(a.name) == key)
+            throw std::invalid_argument("method name '" + info.name + "' is already registered (as " + a.name + ")");
+    r.entries.push_back(std::move(info));
+}
+
+/// Removes a method registered at run time; false when there is none of that name.
+inline bool unregister_algorithm(const std::string& name) {
+    const std::string key = detail::lower_case(name);
+    auto& r = detail::external_registry();
+    std::lock_guard<std::mutex> lk(r.mutex);
+    for (auto it = r.entries.begin(); it != r.entries.end(); ++it)
+        if (detail::lower_case(it->name) == key) {
+            r.entries.erase(it);
+            return true;
+        }
+    return false;
+}
+
+/// A new optimizer by registry name (case-insensitive), e.g. "MISO", "so", "GWO", or the name of
+/// a method registered at run time.
 inline std::unique_ptr<Optimizer> make_optimizer(const std::string& name) {
-    return detail::find_algorithm(algorithms(), name).make();
+    const std::string key = detail::lower_case(name);
+    for (const auto& a : algorithms())
+        if (detail::lower_case(a.name) == key) return a.make();
+    std::function<std::unique_ptr<Optimizer>()> make;
+    {
+        auto& r = detail::external_registry();
+        std::lock_guard<std::mutex> lk(r.mutex);
+        for (const auto& a : r.entries)
+            if (detail::lower_case(a.name) == key) make = a.make;
+    }
+    if (make) return make();
+    return detail::find_algorithm(all_algorithms(), name).make();  // throws, listing every name
 }
 
 }  // namespace miso

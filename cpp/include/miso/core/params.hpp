@@ -40,6 +40,21 @@ inline std::string lower_case(std::string s) {
     return s;
 }
 
+/// Refuses a value outside parameter `s`'s range with std::invalid_argument naming the parameter.
+/// Non-finite values are refused even where the range is unbounded: no constant of an algorithm
+/// is meaningful at +-inf.
+inline void check_param_value(const ParamSpec& s, double value, const std::string& algorithm) {
+    if (!std::isfinite(value) || value < s.min_value || value > s.max_value ||
+        (s.integer && value != std::floor(value))) {
+        std::string range = s.choices.empty()
+                                ? "[" + fmt_double(s.min_value) + ", " + fmt_double(s.max_value) + "]" +
+                                      (s.integer ? " (integer)" : "")
+                                : "a choice index 0.." + std::to_string(s.choices.size() - 1);
+        throw std::invalid_argument("invalid value " + fmt_double(value) + " for parameter '" + s.name + "' of " +
+                                    algorithm + ": expected " + range);
+    }
+}
+
 /// A ParamSpec bound to a member of a params struct P: a double, or a choice enum read and
 /// written as its index.
 template <class P>
@@ -107,18 +122,7 @@ public:
 
     void set(P& p, const std::string& name, double value, const std::string& algorithm) const {
         const auto& e = find(name, algorithm);
-        const auto& s = e.spec;
-        // Non-finite values are refused even where the range is unbounded: no constant of an
-        // algorithm is meaningful at +-inf.
-        if (!std::isfinite(value) || value < s.min_value || value > s.max_value ||
-            (s.integer && value != std::floor(value))) {
-            std::string range = s.choices.empty()
-                                    ? "[" + fmt_double(s.min_value) + ", " + fmt_double(s.max_value) + "]" +
-                                          (s.integer ? " (integer)" : "")
-                                    : "a choice index 0.." + std::to_string(s.choices.size() - 1);
-            throw std::invalid_argument("invalid value " + fmt_double(value) + " for parameter '" + name + "' of " +
-                                        algorithm + ": expected " + range);
-        }
+        check_param_value(e.spec, value, algorithm);
         e.assign(p, value);
     }
 
