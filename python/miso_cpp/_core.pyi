@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AskTell', 'CecProblem', 'EngineeringProblem', 'Problem', 'callable_problem', 'cec2017', 'cec2017_available', 'cec2022', 'cec2022_available', 'check_bounds', 'classic_names', 'classic_problem', 'constraint_handling_names', 'engineering_problem_names', 'engineering_variants', 'make_engineering', 'methods', 'run', 'run_defaults']
+__all__: list[str] = ['AskTell', 'CecProblem', 'EngineeringProblem', 'Problem', 'callable_problem', 'cec2017', 'cec2017_available', 'cec2022', 'cec2022_available', 'check_bounds', 'classic_names', 'classic_problem', 'constraint_handling_names', 'engineering_problem_names', 'engineering_variants', 'make_engineering', 'methods', 'register_external', 'run', 'run_defaults', 'unregister_external']
 class Problem:
     """
     A box-bounded problem implemented in C++ (or a wrapped callable).
@@ -211,7 +211,11 @@ def make_engineering(name: str, variant: str = '') -> EngineeringProblem:
     """
 def methods() -> list:
     """
-    the registered methods with their parameters, tags and paper column
+    the registered methods (the built-in ones, then those registered at run time) with their parameters, tags and paper column
+    """
+def register_external(name: str, summary: str, params: list, start: typing.Any, tags: collections.abc.Sequence[str]) -> None:
+    """
+    register a Python ask/tell optimizer as a method (use miso_cpp.register_method)
     """
 def run(method: str, problem: Problem, options: dict) -> dict:
     """
@@ -220,5 +224,9 @@ def run(method: str, problem: Problem, options: dict) -> dict:
 def run_defaults() -> dict:
     """
     the defaults of the run options (RunOptions{} in C++)
+    """
+def unregister_external(name: str) -> bool:
+    """
+    remove a method registered from Python; False when there is none of that name
     """
 __version__: str = '0.1.0'

@@ -56,7 +56,7 @@ def assert_same(a, b):
 
 
 @pytest.mark.parametrize("case", CASES)
-@pytest.mark.parametrize("method", miso_cpp.method_names())
+@pytest.mark.parametrize("method", miso_cpp.registry.BUILTIN_METHODS)
 def test_ask_tell_equals_minimize_unconstrained(method, case):
     kw = dict(pop_size=10, seed=4242, record_diagnostics=True, **case)
     direct = miso_cpp.minimize(sphere_plus, BOUNDS, method, **kw)
@@ -65,7 +65,7 @@ def test_ask_tell_equals_minimize_unconstrained(method, case):
 
 
 @pytest.mark.parametrize("case", CASES)
-@pytest.mark.parametrize("method", miso_cpp.method_names())
+@pytest.mark.parametrize("method", miso_cpp.registry.BUILTIN_METHODS)
 def test_ask_tell_equals_minimize_constrained(method, case):
     p = miso_cpp.engineering("rolling_bearing")  # 10 constraints, an integer variable, its own tolerance
     kw = dict(pop_size=10, seed=99, constraint_handling="deb", **case)

@@ -86,10 +86,15 @@ def test_minimize_same_seed_same_bits_and_the_run_loops_result():
             miso_cpp.minimize(sphere, BOUNDS, method="test:ES", max_iter=5, options=bad)
 
 
-def test_optimizer_ask_tell_equals_minimize():
-    kw = dict(max_iter=None, max_evals=97, seed=11, options={"batch": 3})
-    direct = miso_cpp.minimize(sphere, BOUNDS, method="test:ES", **kw)
-    opt = miso_cpp.Optimizer("test:ES", BOUNDS, **kw)
+@pytest.mark.parametrize("polish", [False, True])
+@pytest.mark.parametrize("method, options", [("test:ES", {"batch": 3}), ("pycma:IPOP-CMA-ES", {})])
+def test_optimizer_ask_tell_equals_minimize(method, options, polish):
+    if not plugins.is_plugin(method):
+        pytest.skip(f"{method} is not installed")
+    kw = dict(max_iter=None, max_evals=397, seed=11, options=options, polish=polish)
+    direct = miso_cpp.minimize(sphere, BOUNDS, method=method, **kw)
+    assert direct.nfev == 397 and (direct.polish_nfev > 0) == polish
+    opt = miso_cpp.Optimizer(method, BOUNDS, **kw)
     while not opt.done:
         X = opt.ask()
         opt.tell(X, [sphere(x) for x in X])
@@ -201,7 +206,7 @@ class _Asks:
 
 
 @pytest.mark.parametrize("answer, match", [
-    (np.zeros((3, 2)), r"returned an array of shape \(3, 2\); expected a \(k, 4\) array"),
+    (np.zeros((3, 2)), r"an array of shape \(3, 2\); expected a \(k, 4\) array"),
     (np.zeros(4), r"shape \(4,\)"),
     (np.zeros((0, 4)), r"shape \(0, 4\)"),
     (np.full((2, 4), np.nan), "non-finite coordinate in point 0"),
@@ -306,8 +311,8 @@ def test_grid_rows_stored_reported_and_plotted(tmp_path):
         other = tmp_path / f"{executor}.sqlite"
         run_grid(_grid(), str(other), executor=executor, workers=2, progress=False)
         with ResultStore(str(other), readonly=True) as store:
-            o = store.runs().sort_values("key").reset_index(drop=True)
-        d = df.sort_values("key").reset_index(drop=True)
+            o = store.runs()
+        d = df
         assert list(o["fun"]) == list(d["fun"]) and list(o["nfev"]) == list(d["nfev"]), executor
 
 
@@ -445,9 +450,12 @@ def test_nevergrad_registered_same_seed_same_bits():
     pytest.importorskip("nevergrad")
     assert {"nevergrad:NGOpt", "nevergrad:TwoPointsDE", "nevergrad:CMA", "nevergrad:PSO"} <= set(
         miso_cpp.method_names())
-    for method in ("nevergrad:NGOpt", "nevergrad:TwoPointsDE"):
+    for method in ("nevergrad:TwoPointsDE", "nevergrad:CMA"):
         r = _twice_same(method, max_iter=None, max_evals=400)
         assert r.nfev == 400 and r.status == 5
+    # (At D = 4 from about 300 evaluations NGOpt 1.0.12 picks its MetaModel, whose float() of a (1,) array
+    # numpy >= 2 refuses; docs/plugins.md.)
+    assert _twice_same("nevergrad:NGOpt", max_iter=None, max_evals=100).nfev == 100
     assert _twice_same("nevergrad:PSO", max_iter=None, max_evals=100, options={"batch": 10}).nit == 9
 
 
@@ -460,5 +468,5 @@ def test_community_methods_same_bits_in_parallel_threads(tmp_path):
         db = tmp_path / f"{executor}.sqlite"
         run_grid(tasks, str(db), executor=executor, workers=workers, progress=False)
         with ResultStore(str(db), readonly=True) as store:
-            frames.append(store.runs().sort_values("key").reset_index(drop=True))
+            frames.append(store.runs())
     assert list(frames[0]["fun"]) == list(frames[1]["fun"]) and set(frames[0]["nfev"]) == {500}
