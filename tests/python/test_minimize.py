@@ -253,7 +253,7 @@ def test_bad_objective_values():
         miso_cpp.minimize(lambda x: 0.0)
 
 
-@pytest.mark.parametrize("method", miso_cpp.method_names())
+@pytest.mark.parametrize("method", METHODS)
 def test_the_listed_defaults_are_the_defaults(method):
     """methods() reports each algorithm's own defaults (DSO/LSO/BSO differ from MISO's struct):
     passing them explicitly is the same run as passing nothing, bit for bit."""

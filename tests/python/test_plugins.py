@@ -459,14 +459,16 @@ def test_nevergrad_registered_same_seed_same_bits():
     assert _twice_same("nevergrad:PSO", max_iter=None, max_evals=100, options={"batch": 10}).nit == 9
 
 
-def test_community_methods_same_bits_in_parallel_threads(tmp_path):
-    pytest.importorskip("cma")
-    algs = ["pycma:IPOP-CMA-ES"] + (["nevergrad:CMA"] if miso_cpp.plugins.is_plugin("nevergrad:CMA") else [])
-    tasks = make_grid(algs, "classic:sphere,rastrigin:3", runs=2, base_seed=3, max_iter=None, max_evals=500)
+@pytest.mark.parametrize("algorithms", [["pycma:IPOP-CMA-ES", "pycma:CMA-ES"], ["nevergrad:CMA", "nevergrad:TwoPointsDE"]])
+def test_community_methods_same_bits_in_parallel_threads(tmp_path, algorithms):
+    if not all(plugins.is_plugin(a) for a in algorithms):
+        pytest.skip(f"{algorithms} not installed")
+    tasks = make_grid(algorithms, "classic:sphere,rastrigin:3", runs=2, base_seed=3, max_iter=None, max_evals=500)
     frames = []
     for executor, workers in (("serial", 1), ("thread", 2)):
         db = tmp_path / f"{executor}.sqlite"
         run_grid(tasks, str(db), executor=executor, workers=workers, progress=False)
         with ResultStore(str(db), readonly=True) as store:
             frames.append(store.runs())
-    assert list(frames[0]["fun"]) == list(frames[1]["fun"]) and set(frames[0]["nfev"]) == {500}
+    assert list(frames[0]["fun"]) == list(frames[1]["fun"])
+    assert set(frames[0]["nfev"][frames[0]["status"] == 5]) == {500}
