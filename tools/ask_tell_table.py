@@ -42,7 +42,7 @@ def table() -> str:
         f"| method | asks (sizes × count) of a run with N = {N}, T = {T} | evaluations | largest ask | kind |",
         "|---|---|---:|---:|---|",
     ]
-    for m in miso_cpp.method_names():
+    for m in miso_cpp.registry.BUILTIN_METHODS:  # (a plugin's asks are its own)
         s = _sizes(m)
         biggest = max(s)
         kind = ("population-wide" if min(s) == N else

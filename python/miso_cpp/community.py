@@ -140,6 +140,9 @@ class _Nevergrad:
 
     def __init__(self, bounds: np.ndarray, rng: np.random.Generator, *, batch: int = 1,
                  budget: int | None = None) -> None:
+        if budget is None and self.optimizer == "NGOpt":
+            raise ValueError("nevergrad's NGOpt chooses its algorithm from the evaluation budget, and this run has "
+                             "none: give max_evals")
         import nevergrad as ng
 
         lo, hi = bounds[:, 0], bounds[:, 1]

@@ -456,6 +456,10 @@ def test_nevergrad_registered_same_seed_same_bits():
     # (At D = 4 from about 300 evaluations NGOpt 1.0.12 picks its MetaModel, whose float() of a (1,) array
     # numpy >= 2 refuses; docs/plugins.md.)
     assert _twice_same("nevergrad:NGOpt", max_iter=None, max_evals=100).nfev == 100
+    with pytest.raises(ValueError, match="NGOpt chooses its algorithm from the evaluation budget") as info:
+        miso_cpp.minimize(sphere, BOUNDS, method="nevergrad:NGOpt", max_iter=10)
+    if sys.version_info >= (3, 11):
+        assert any("plugin method 'nevergrad:NGOpt'" in n for n in info.value.__notes__)
     assert _twice_same("nevergrad:PSO", max_iter=None, max_evals=100, options={"batch": 10}).nit == 9
 
 
