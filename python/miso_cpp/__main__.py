@@ -46,7 +46,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     r = sub.add_parser("run", help="run a grid of algorithms x problems x runs into the results store")
     _plugin_arg(r, argparse.SUPPRESS)
-    r.add_argument("--algorithms", default="all", help="comma-separated names, or 'all' (default)")
+    r.add_argument("--algorithms", default="all",
+                   help="comma-separated names, or 'all' (default: every built-in method; plugins by name)")
     r.add_argument("--problems", nargs="+", required=True,
                    help="problem specs: cec2022:F1-F12:10, cec2017:all:30, engineering:all, uav, classic:sphere:10")
     r.add_argument("--runs", type=int, default=PAPER_BUDGET["runs"], help="independent runs (default %(default)s)")
@@ -141,8 +142,8 @@ def _executor_args(p: argparse.ArgumentParser) -> None:
 def _algorithms(text: str) -> list[str]:
     import miso_cpp
 
-    if text.strip().lower() == "all":
-        return list(miso_cpp.method_names())
+    if text.strip().lower() == "all":  # the built-in methods; plugins run when named
+        return list(miso_cpp.registry.BUILTIN_METHODS)
     return _csv(text)
 
 

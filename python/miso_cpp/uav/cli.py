@@ -27,7 +27,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="python -m miso_cpp uav",
         description="Table 17 of the MISO paper: 3-D UAV path planning, every algorithm over several runs.",
     )
-    p.add_argument("--methods", default=None, help="comma-separated algorithms (default: every method miso_cpp.methods() lists)")
+    p.add_argument("--methods", default=None, help="comma-separated algorithms (default: every built-in method; plugins by name)")
     p.add_argument("--runs", type=int, default=PAPER_BUDGET["runs"],
                    help="independent runs per algorithm (default %(default)s)")
     p.add_argument("--iters", type=int, default=PAPER_BUDGET["max_iter"], help="iterations T per run (default %(default)s)")

@@ -267,7 +267,8 @@ def run_table17(
     sc, _ = scenario_of(key)
     if minimize is None:
         known = available_methods()
-        methods = list(methods) if methods else known
+        # By default the built-in methods; plugins (miso_cpp.register_method) when named.
+        methods = list(methods) if methods else [n for n in known if n in _miso_cpp().registry.BUILTIN_METHODS]
         if not methods:
             raise ValueError("no methods given")
         unknown = [x for x in methods if x not in known]
