@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import Bounds, OptimizeResult
 
-from . import _core, adapters, parallel
+from . import _core, adapters, parallel, plugins
 from .constraints import constraint_set
 from .registry import DEFAULT_METHOD, RUN_DEFAULTS, iteration_limit
 
@@ -187,7 +187,10 @@ def methods() -> MethodTable:
         experiment lists it is in), ``paper_column`` and ``params``, a list of dicts (``name``,
         ``default``, ``doc``, ``min``, ``max``, ``integer``, and ``choices`` for a choice parameter).
         Printed, it is an aligned table of names, summaries and parameters with their defaults.
+        The built-in methods come first, then those registered with :func:`miso_cpp.register_method`
+        (tag ``"plugin"``), including the installed packages' (entry point group ``miso_cpp.methods``).
     """
+    plugins.load_entry_points()
     return MethodTable(_core.methods())
 
 
@@ -198,7 +201,7 @@ def constraint_handling_names() -> list[str]:
 
 def method_names() -> list[str]:
     """Names accepted by ``minimize(method=...)`` and ``miso::opt`` (case-insensitive)."""
-    return [m["name"] for m in _core.methods()]
+    return [m["name"] for m in methods()]
 
 
 def _canonical_method(method: str) -> str:
@@ -208,7 +211,8 @@ def _canonical_method(method: str) -> str:
     for n in names:
         if n.lower() == method.lower():
             return n
-    raise ValueError(f"unknown method {method!r}; available: {', '.join(names)}")
+    failed = "".join(f" ({e})" for e in plugins.entry_point_errors())
+    raise ValueError(f"unknown method {method!r}; available: {', '.join(names)}{failed}")
 
 
 def _bounds_arrays(bounds: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -595,6 +599,9 @@ def _run_options(dim: int, problem_obj: Any, *, name: str, pop_size: int, max_it
     polish = _check_flag("polish", polish)
     record_diagnostics = _check_flag("record_diagnostics", record_diagnostics)
     record_positions = _check_flag("record_positions", record_positions)
+    if record_positions and plugins.is_plugin(name):
+        raise ValueError(f"record_positions is not available for the plugin method {name}: its batches are "
+                         "the plugin's own, not a population")
     if max_time is not None:
         max_time = _check_real("max_time (seconds; None for no limit)", max_time, low=0.0, high=math.inf)
     run_extra, params = _run_options_from(options, name, polish)

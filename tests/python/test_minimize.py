@@ -13,7 +13,8 @@ from scipy.optimize import Bounds, OptimizeResult
 
 import miso_cpp
 
-METHODS = miso_cpp.method_names()
+# The built-in methods' contract (plugins choose their own batches: tests/python/test_plugins.py).
+METHODS = list(miso_cpp.registry.BUILTIN_METHODS)
 SHIFT = np.array([1.5, -2.0, 0.25, 3.0])
 BOUNDS = [(-5.0, 5.0)] * 4
 
@@ -252,7 +253,7 @@ def test_bad_objective_values():
         miso_cpp.minimize(lambda x: 0.0)
 
 
-@pytest.mark.parametrize("method", miso_cpp.method_names())
+@pytest.mark.parametrize("method", METHODS)
 def test_the_listed_defaults_are_the_defaults(method):
     """methods() reports each algorithm's own defaults (DSO/LSO/BSO differ from MISO's struct):
     passing them explicitly is the same run as passing nothing, bit for bit."""
