@@ -25,11 +25,18 @@ from pathlib import Path
 from .experiments.grid import BASE_SEED, PAPER_BUDGET
 from .experiments.reproduce import FIGURE_KINDS as _FIGURE_KINDS
 from .experiments.runner import EXECUTORS
+from .experiments.tables import TERMINAL_WIDTH as _TERMINAL_WIDTH
 from .registry import REFERENCE, RUN_DEFAULTS
 
 __all__ = ["main", "build_parser"]
 
 _DEFAULT_DB = "results/runs.sqlite"
+#: Where ``report`` and ``plot`` look for a store when no --db is given: ``run``'s default and every
+#: store ``reproduce`` writes under results/.
+_DISCOVER_ROOT = Path(_DEFAULT_DB).parent
+_DISCOVER_HELP = (f"SQLite results file (default: the one store found as {_DEFAULT_DB} or "
+                  f"{_DISCOVER_ROOT}/**/runs.sqlite, where 'run' and 'reproduce' write; an error lists them "
+                  "when there are several)")
 
 
 def _csv(text: str) -> list[str]:
@@ -64,17 +71,20 @@ def build_parser() -> argparse.ArgumentParser:
     _executor_args(r)
 
     rep = sub.add_parser("report", help="the paper's tables from stored runs (Markdown on stdout; files with --out)")
-    rep.add_argument("--db", default=_DEFAULT_DB)
+    rep.add_argument("--db", default=None, help=_DISCOVER_HELP)
     rep.add_argument("--reference", default=REFERENCE, help="the algorithm the Wilcoxon tests compare against")
     rep.add_argument("--algorithms", default=None, help="restrict the tables to these algorithms (comma-separated)")
     rep.add_argument("--out", default=None, help="directory for the table files")
     rep.add_argument("--format", default="md,csv,tex", help="file formats (md, csv, tex)")
     rep.add_argument("--paper", default=None,
                      help="directory of the paper's tables as CSV (default: the copy shipped with the package)")
+    rep.add_argument("--width", type=int, default=_TERMINAL_WIDTH,
+                     help="split the printed tables into column blocks at most this wide (default %(default)s; "
+                          "0: one table each, however wide; the files are always whole)")
 
     pl = sub.add_parser("plot", help="the paper's figures from stored runs (PNG and PDF)")
-    pl.add_argument("--db", default=_DEFAULT_DB)
-    pl.add_argument("--out", default="results/figures")
+    pl.add_argument("--db", default=None, help=_DISCOVER_HELP)
+    pl.add_argument("--out", default=None, help="directory for the figures (default: figures/ beside the store)")
     pl.add_argument("--kind", default="all",
                     help=f"comma-separated: {', '.join(_FIGURE_KINDS)}, or all")
     pl.add_argument("--algorithms", default=None, help="restrict the comparison figures to these algorithms")
@@ -236,11 +246,49 @@ def _open_db(path: str):
     return ResultStore(path, readonly=True)
 
 
+def discover_store(root: str | Path = _DISCOVER_ROOT) -> Path:
+    """The results store ``report`` and ``plot`` read without --db: the only ``runs.sqlite`` under
+    ``root`` (``run``'s default file and ``reproduce``'s output directories). None or several is a
+    ValueError that lists where it looked or what it found (newest first), so the choice is never a guess."""
+    root = Path(root)
+    found = sorted((p for p in root.glob("**/runs.sqlite") if p.is_file()), key=lambda p: p.stat().st_mtime,
+                   reverse=True) if root.is_dir() else []
+    if len(found) == 1:
+        return found[0]
+    if not found:
+        raise ValueError(f"no results store found as {root}/**/runs.sqlite (run 'miso-cpp run' or "
+                         "'miso-cpp reproduce' first, or give --db PATH)")
+    import datetime
+
+    def line(p: Path) -> str:
+        when = datetime.datetime.fromtimestamp(p.stat().st_mtime).strftime("%Y-%m-%d %H:%M")
+        return f"  {p}  (modified {when})"
+
+    raise ValueError("several results stores found; choose one with --db (newest first):\n"
+                     + "\n".join(line(p) for p in found))
+
+
+def _store_path(given: str | None) -> str:
+    if given is not None:
+        return given
+    path = discover_store()
+    print(f"reading {path}", file=sys.stderr)
+    return str(path)
+
+
+def _width(value: int) -> int | None:
+    if value < 0 or 0 < value < 20:
+        raise ValueError(f"--width must be 0 (no limit) or at least 20, got {value}")
+    return value or None
+
+
 def _cmd_report(a: argparse.Namespace) -> int:
     from .experiments import tables
 
     formats = _formats(a.format, ("md", "csv", "tex"), "table")
     _check_paper_dir(a.paper)
+    width = _width(a.width)
+    a.db = _store_path(a.db)
     with _open_db(a.db) as store:
         if a.out:
             _out_dir(a.out, "--out")
@@ -250,7 +298,7 @@ def _cmd_report(a: argparse.Namespace) -> int:
     ref = a.reference if a.reference and a.reference.lower() != "none" else None
     built = tables.build_report(df, ref) + tables.paper_comparison(df, a.paper)
     for t in built:
-        print(t.to_markdown())
+        print(t.to_markdown(width))
         if a.out:
             t.write(a.out, formats)
     if a.out:
@@ -267,6 +315,9 @@ def _cmd_plot(a: argparse.Namespace) -> int:
     if bad or kinds == []:
         raise ValueError(f"unknown figure kind {bad[0] if bad else a.kind!r}; use {', '.join(_FIGURE_KINDS)} or all")
     _need_matplotlib("plot")
+    a.db = _store_path(a.db)
+    if a.out is None:
+        a.out = str(Path(a.db).parent / "figures")
     with _open_db(a.db) as store:
         df = store.runs()
         if a.algorithms:
@@ -298,10 +349,10 @@ def _cmd_export(a: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce(a: argparse.Namespace) -> int:
-    from .experiments.reproduce import full_plan, quick_plan, reproduce
+    from .experiments.reproduce import QUICK_RUNS, full_plan, quick_plan, reproduce
 
     full = bool(a.full)
-    runs = a.runs if a.runs is not None else (30 if full else 5)
+    runs = a.runs if a.runs is not None else (PAPER_BUDGET["runs"] if full else QUICK_RUNS)
     formats = _formats(a.format, ("png", "pdf", "svg"), "figure")
     _check_paper_dir(a.paper)
     _check_executor(a)

@@ -67,6 +67,17 @@ def matplotlib_hex(c: Any) -> str:
 
 _MARKERS = "osD^v<>ph*Xd+x"
 
+#: The colours of ranks 1, 2, 3, ...: distinct hues for the top ranks (Okabe and Ito's colour-blind safe
+#: set), so that first, second and third places are told apart at a glance; later ranks in greys.
+TOP_RANK_COLORS = ("#0072B2", "#E69F00", "#009E73", "#CC79A7", "#56B4E9", "#D55E00")
+
+
+def rank_colors(n: int) -> list[Any]:
+    """``n`` colours for ranks 1..n: :data:`TOP_RANK_COLORS` first, then greys from dark to light."""
+    rest = max(0, n - len(TOP_RANK_COLORS))
+    greys = [str(round(v, 3)) for v in np.linspace(0.35, 0.85, rest)] if rest > 1 else ["0.55"] * rest
+    return list(TOP_RANK_COLORS[:n]) + greys
+
 
 def save(fig: Any, out_dir: str | Path, name: str, formats: Sequence[str] = ("png", "pdf")) -> list[Path]:
     """Write ``fig`` as ``out_dir/name.{png,pdf}`` and close it."""
@@ -74,12 +85,34 @@ def save(fig: Any, out_dir: str | Path, name: str, formats: Sequence[str] = ("pn
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
-    for f in formats:
-        p = out_dir / f"{name}.{f}"
-        fig.savefig(p, dpi=130, bbox_inches="tight")
-        paths.append(p)
-    plt.close(fig)
+    try:
+        bbox = tight_bbox(fig) if len(formats) > 1 else "tight"
+        for f in formats:
+            p = out_dir / f"{name}.{f}"
+            fig.savefig(p, dpi=SAVE_DPI, bbox_inches=bbox)
+            paths.append(p)
+    finally:
+        plt.close(fig)
     return paths
+
+
+#: The resolution of the PNG files.
+SAVE_DPI = 130
+
+
+def tight_bbox(fig: Any) -> Any:
+    """The box ``savefig(bbox_inches="tight")`` crops to (with its padding), measured once: savefig
+    measures it anew for every file, with a layout pass of the whole figure each time, and the figure is
+    the same in every format."""
+    import matplotlib
+
+    dpi = fig.get_dpi()
+    fig.set_dpi(SAVE_DPI)  # text is measured at the resolution it is saved at, as savefig does
+    try:
+        fig.draw_without_rendering()
+        return fig.get_tightbbox().padded(matplotlib.rcParams["savefig.pad_inches"])
+    finally:
+        fig.set_dpi(dpi)
 
 
 def _grid(n: int, width: float = 3.6, height: float = 2.9):
@@ -144,10 +177,7 @@ def convergence(store: ResultStore, df: Any, problems: Sequence[str] | None = No
             # Methods that evaluate at the top of their loop have no best before iteration 1 (+inf).
             # They are left out of the curve (NaN is not drawn).
             Y[~np.isfinite(Y)] = np.nan
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN columns
-                med = np.nanmedian(Y, axis=0)
-                q1, q3 = np.nanpercentile(Y, [25, 75], axis=0)
+            med, q1, q3 = _median_band(Y)
             t = np.arange(length)
             ax.plot(t, med, color=colors[a], lw=2.0 if a == REFERENCE else 1.2, label=a,
                     marker=_MARKERS[i % len(_MARKERS)], markevery=max(1, length // 6), ms=4)
@@ -161,6 +191,25 @@ def convergence(store: ResultStore, df: Any, problems: Sequence[str] | None = No
     fig.suptitle(title, fontsize=12)
     _legend(fig, axes, len(algs))
     return fig
+
+
+def _median_band(Y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per column of ``Y`` (runs x points, NaN where a run has no value): the median and the quartiles
+    over the runs that have one, NaN where none has; the same numbers as ``np.nanmedian`` and
+    ``np.nanpercentile(Y, [25, 75], axis=0)``. nanpercentile goes column by column in Python (a
+    quarter of a second per curve of 500 points); here the columns without NaN, nearly all of them,
+    go to ``np.percentile`` at once and only the others one by one."""
+    nan = np.isnan(Y)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN columns
+        med = np.nanmedian(Y, axis=0)
+    q = np.full((2, Y.shape[1]), np.nan)
+    full = ~nan.any(axis=0)
+    if full.any():
+        q[:, full] = np.percentile(Y[:, full], [25, 75], axis=0)
+    for j in np.flatnonzero(~full & ~nan.all(axis=0)):
+        q[:, j] = np.nanpercentile(Y[:, j], [25, 75])
+    return med, q[0], q[1]
 
 
 def _error_curves(store: ResultStore, sub: Any) -> dict[int, tuple[np.ndarray, np.ndarray]]:
@@ -206,10 +255,7 @@ def convergence_evaluations(store: ResultStore, df: Any, problems: Sequence[str]
                 continue
             Y = np.array([_best_at(*curves[r], grid) for r in ids])
             Y[~np.isfinite(Y)] = np.nan
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", RuntimeWarning)
-                med = np.nanmedian(Y, axis=0)
-                q1, q3 = np.nanpercentile(Y, [25, 75], axis=0)
+            med, q1, q3 = _median_band(Y)
             ax.plot(grid, np.maximum(med, 1e-8), color=colors[a], lw=2.0 if a == REFERENCE else 1.1, label=a,
                     marker=_MARKERS[i % len(_MARKERS)], markevery=max(1, len(grid) // 6), ms=3)
             ax.fill_between(grid, np.maximum(q1, 1e-8), np.maximum(q3, 1e-8), color=colors[a], alpha=0.10, lw=0)
@@ -244,7 +290,11 @@ def ecdf_targets(store: ResultStore, df: Any, algorithms: Sequence[str] | None =
     dim = dims.pop() if len(dims) == 1 else 1
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     top = max(c[0][-1] for c in curves.values())
-    grid = np.unique(np.geomspace(1, max(top, 1), 300).round())
+    # The axis starts at the first stored evaluation count (after the initial population): before it no
+    # method has a value, and a stretch of zeros from 1 evaluation on would only be empty axis.
+    first = min(c[0][0] for c in curves.values() if len(c[0])) if curves else 1.0
+    first = max(first, 1.0)
+    grid = np.unique(np.geomspace(first, max(top, first), 300).round())
     for i, a in enumerate(algs):
         ids = [int(r) for r in sub.loc[sub["algorithm"] == a, "id"]]
         reached = np.zeros(len(grid))
@@ -254,6 +304,7 @@ def ecdf_targets(store: ResultStore, df: Any, algorithms: Sequence[str] | None =
         frac = reached / (len(ids) * len(targets)) if ids else reached
         ax.step(grid / dim, frac, where="post", color=colors[a], lw=2.2 if a == REFERENCE else 1.3, label=a)
     ax.set_xscale("log")
+    ax.set_xlim(grid[0] / dim, grid[-1] / dim)
     ax.set_ylim(0, 1)
     ax.set_xlabel("evaluations / D")
     ax.set_ylabel("fraction of (function, run, target) reached")
@@ -289,12 +340,13 @@ def boxplots(df: Any, problems: Sequence[str] | None = None, title: str = "Final
     return fig
 
 
-def friedman_bars(df: Any, title: str = "Ranks per function") -> Any:
-    """Fig 11: for each algorithm, on how many functions it ranked 1st, 2nd, ... (by Ave), stacked."""
+def friedman_bars(df: Any, title: str = "Ranks per function", ranking: dict[str, Any] | None = None) -> Any:
+    """Fig 11: for each algorithm, on how many functions it ranked 1st, 2nd, ... (by Ave), stacked.
+    ``ranking``: ``stats.friedman(df)`` when already computed."""
     from . import stats
 
     plt = _plt()
-    res = stats.friedman(df)
+    res = stats.friedman(df) if ranking is None else ranking
     if not res:
         raise ValueError("no suite group with at least two algorithms to rank")
     groups = list(res)
@@ -303,11 +355,11 @@ def friedman_bars(df: Any, title: str = "Ranks per function") -> Any:
         ranks = res[g]["per_function"]
         algs = _order(list(ranks.columns))
         n = len(algs)
-        cmap = plt.get_cmap("viridis", n)
+        shades = rank_colors(n)
         bottom = np.zeros(n)
         for r in range(1, n + 1):
             counts = np.array([(np.floor(ranks[a].to_numpy()) == r).sum() for a in algs], dtype=float)
-            ax.bar(algs, counts, bottom=bottom, color=cmap(r - 1), label=f"rank {r}", edgecolor="white", lw=0.5)
+            ax.bar(algs, counts, bottom=bottom, color=shades[r - 1], label=f"rank {r}", edgecolor="white", lw=0.5)
             bottom += counts
         ax.set_title(f"{g} ({len(ranks)} functions)")
         ax.set_ylabel("number of functions")
@@ -330,7 +382,7 @@ def _ribbon(ax: Any, x0: float, y0: tuple[float, float], x1: float, y1: tuple[fl
 
 
 def ranking_sankey(df: Any, groups: Sequence[str] | None = None,
-                   title: str = "Friedman ranking across dimensions") -> Any:
+                   title: str = "Friedman ranking across dimensions", ranking: dict[str, Any] | None = None) -> Any:
     """Fig 8: how each algorithm's Friedman rank flows across the dimensions of one suite.
 
     Top: one column per group (e.g. CEC2017 at D = 30, 50, 100), the algorithms stacked by overall
@@ -339,11 +391,11 @@ def ranking_sankey(df: Any, groups: Sequence[str] | None = None,
     algorithm to each rank position whose width is the number of functions on which it took that rank
     (ties share the lower rank, as in :func:`friedman_bars`). The paper draws the flows without saying
     what the widths are; counting functions per rank is what its text reads off the figure ("MISO
-    obtains the highest number of first places")."""
+    obtains the highest number of first places"). ``ranking``: ``stats.friedman(df)`` when already computed."""
     from . import stats
 
     plt = _plt()
-    res = stats.friedman(df)
+    res = stats.friedman(df) if ranking is None else ranking
     names = list(groups) if groups else list(res)
     missing = [g for g in names if g not in res]
     if missing:
@@ -463,12 +515,14 @@ def radar(df: Any, problems: Sequence[str] | None = None, title: str = "Friedman
     return fig
 
 
-def _diag_runs(store: ResultStore, df: Any, name: str) -> dict[int, np.ndarray]:
-    out = {}
+def _diag_runs(store: ResultStore, df: Any, *names: str) -> list[dict[int, np.ndarray]]:
+    """Per name, the stored diagnostic of each run of ``df`` that has it (each run read once)."""
+    out: list[dict[int, np.ndarray]] = [{} for _ in names]
     for rid in df["id"]:
         d = store.diagnostics(int(rid))
-        if name in d:
-            out[int(rid)] = d[name]
+        for o, name in zip(out, names):
+            if name in d:
+                o[int(rid)] = d[name]
     return out
 
 
@@ -476,8 +530,7 @@ def exploration(store: ResultStore, df: Any, algorithm: str = REFERENCE, problem
     """Fig 5: exploration and exploitation percentages (Eqs. 27-28) per iteration, median over runs."""
     keys = _problems(df, problems)
     sub = df[(df["algorithm"] == algorithm) & df["problem"].isin(keys)]
-    xpl = _diag_runs(store, sub, "exploration")
-    xpt = _diag_runs(store, sub, "exploitation")
+    xpl, xpt = _diag_runs(store, sub, "exploration", "exploitation")
     keys = [k for k in keys if any(int(i) in xpl for i in sub.loc[sub["problem"] == k, "id"])]
     if not keys:
         raise ValueError(f"no stored diagnostics for {algorithm}; run the grid with record_diagnostics")
@@ -502,7 +555,7 @@ def diversity(store: ResultStore, df: Any, algorithms: Sequence[str] = (BASELINE
     """Fig 6: population diversity Div(t) (Eq. 29) per iteration, median over runs, per algorithm."""
     keys = _problems(df, problems)
     sub = df[df["algorithm"].isin(list(algorithms)) & df["problem"].isin(keys)]
-    div = _diag_runs(store, sub, "diversity")
+    div, = _diag_runs(store, sub, "diversity")
     keys = [k for k in keys if any(int(i) in div for i in sub.loc[sub["problem"] == k, "id"])]
     if not keys:
         raise ValueError("no stored diversity; run the grid with record_diagnostics")

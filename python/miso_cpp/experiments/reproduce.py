@@ -19,7 +19,7 @@ from typing import Any
 from .. import registry
 from .grid import BASE_SEED, PAPER_BUDGET, Task, make_grid
 
-__all__ = ["ABLATION", "FIGURE_KINDS", "PAPER_ALGORITHMS", "Plan", "full_plan", "quick_plan", "reproduce", "write_figures"]
+__all__ = ["ABLATION", "FIGURE_KINDS", "PAPER_ALGORITHMS", "QUICK_RUNS", "Plan", "full_plan", "quick_plan", "reproduce", "write_figures"]
 
 #: The twelve algorithms of Tables 4-23, in the paper's column order.
 PAPER_ALGORITHMS = registry.PAPER_ALGORITHMS
@@ -27,6 +27,9 @@ PAPER_ALGORITHMS = registry.PAPER_ALGORITHMS
 ABLATION = registry.ABLATION
 
 _CLASSIC_SUITE = "classic:sphere,rastrigin,rosenbrock,ackley,griewank,schwefel,zakharov"
+
+#: The runs per algorithm and problem of the quick plans (``reproduce --quick``, ``uav --quick``).
+QUICK_RUNS = 5
 
 
 @dataclasses.dataclass
@@ -70,7 +73,7 @@ def _available() -> dict[str, Any]:
     return avail
 
 
-def quick_plan(runs: int = 5, max_iter: int = registry.RUN_DEFAULTS["max_iter"], base_seed: int = BASE_SEED) -> Plan:
+def quick_plan(runs: int = QUICK_RUNS, max_iter: int = registry.RUN_DEFAULTS["max_iter"], base_seed: int = BASE_SEED) -> Plan:
     """CEC2022 D = 10 (or the classic functions at D = 10 without CEC) and the welded beam, every method of
     the paper (the twelve of Tables 4-23 and the ablation variants; ``--sota`` compares the others)."""
     av = _available()
@@ -136,8 +139,13 @@ FIGURE_KINDS = ("convergence", "box", "friedman", "sankey", "radar", "exploratio
 def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[str] = ("png", "pdf"),
                   kinds: Sequence[str] | None = None, report_algorithms: Sequence[str] | None = None,
                   log: Callable[[str], None] | None = None) -> list[Path]:
-    """Every figure that applies to the runs in ``df``; returns the files written."""
-    from . import plots
+    """Every figure that applies to the runs in ``df``; returns the files written.
+
+    ``log`` gets a line per figure kind as it is finished (its files and seconds), and one per figure
+    kind that does not apply to these runs."""
+    import time
+
+    from . import plots, stats
     from .grid import problem_info
     from .suites import is_application
 
@@ -155,7 +163,17 @@ def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[st
     def slug(s: str) -> str:
         return "".join(c if c.isalnum() else "_" for c in s).strip("_").lower()
 
-    for kind in kinds:
+    ranking: dict[str, Any] | None = None
+
+    def suite_ranking() -> dict[str, Any]:
+        # Fig 8 and Fig 11 draw the same Friedman ranking: computed once.
+        nonlocal ranking
+        if ranking is None:
+            ranking = stats.friedman(main[main["problem"].isin([k for ks in suite_groups.values() for k in ks])])
+        return ranking
+
+    for number, kind in enumerate(kinds, 1):
+        start, before = time.perf_counter(), len(written)
         try:
             if kind == "convergence":
                 for g, ks in suite_groups.items():
@@ -174,7 +192,8 @@ def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[st
             elif kind == "friedman":
                 sdf = main[main["problem"].isin([k for ks in suite_groups.values() for k in ks])]
                 if len(sdf):
-                    written += plots.save(plots.friedman_bars(sdf), out, "friedman_bars", formats)
+                    written += plots.save(plots.friedman_bars(sdf, ranking=suite_ranking()), out, "friedman_bars",
+                                          formats)
             elif kind == "sankey":
                 by_suite: dict[str, list[str]] = {}
                 for g, ks in suite_groups.items():
@@ -183,7 +202,7 @@ def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[st
                     if len(gs) >= 2:
                         gs = sorted(gs, key=lambda g: problem_info(suite_groups[g][0]).dim)
                         written += plots.save(plots.ranking_sankey(main, gs, title=f"Friedman ranking on {suite} "
-                                                                   "across dimensions"),
+                                                                   "across dimensions", ranking=suite_ranking()),
                                               out, f"ranking_sankey_{slug(suite)}", formats)
             elif kind == "radar":
                 if len(apps) >= 3:
@@ -211,7 +230,11 @@ def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[st
         except ValueError as exc:
             if str(exc).startswith("unknown figure kind"):
                 raise
-            log(f"skipped figure {kind}: {exc}")
+            log(f"figures {number}/{len(kinds)} {kind}: skipped: {exc}")
+            continue
+        made = len(written) - before
+        log(f"figures {number}/{len(kinds)} {kind}: "
+            + (f"{made} files in {time.perf_counter() - start:.1f} s" if made else "none apply to these runs"))
     return written
 
 
@@ -267,10 +290,10 @@ def reproduce(plan: Plan, out_dir: str | Path, *, executor: str = "auto", worker
         tdir = out / "tables"
         for t in built:
             t.write(tdir)
-            print(t.to_markdown(), file=stream)
+            print(t.to_markdown(tables.TERMINAL_WIDTH), file=stream)
         for t in tables.paper_comparison(main, paper) if paper_comparison else []:
             t.write(tdir)
-            print(t.to_markdown(), file=stream)
+            print(t.to_markdown(tables.TERMINAL_WIDTH), file=stream)
         files: list[Path] = []
         if figures:
             files = write_figures(store, df, out / "figures", formats, report_algorithms=plan.report_algorithms,

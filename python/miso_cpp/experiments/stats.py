@@ -10,6 +10,8 @@
   for n = 30 (complete separation of 30 vs 30 gives the paper's 3.0199E-11; scipy's
   ``ranksums``, without the continuity correction, gives 2.8719E-11). Sign: ``+`` when the
   reference is significantly better (lower), ``-`` significantly worse, ``=`` otherwise.
+- :func:`ranksum_floor` — the smallest p-value the rank-sum test can give for two sample sizes (at
+  3 runs against 3 it is 0.081: no difference can be significant at 0.05, and the tables say so).
 - :func:`ranksum_counts` — Table 14: +/=/- counts per algorithm and group.
 - :func:`friedman` — Table 15: per group, algorithms ranked on each function by Ave
   (``scipy.stats.rankdata``, ties averaged), mean rank, overall rank, and
@@ -20,6 +22,7 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from typing import Any
 
@@ -35,6 +38,8 @@ __all__ = [
     "friedman_runs",
     "ranksum",
     "ranksum_counts",
+    "ranksum_floor",
+    "ranksum_min_runs",
     "ranksum_test",
     "run_times",
     "sample_std",
@@ -132,8 +137,28 @@ def ranksum_test(reference: Sequence[float], other: Sequence[float], alpha: floa
     return p, "+" if res.statistic < a.size * b.size / 2 else "-"
 
 
+@functools.lru_cache(maxsize=None)
+def ranksum_floor(n1: int, n2: int) -> float:
+    """The smallest two-sided p-value :func:`ranksum_test` can return for samples of ``n1`` and ``n2``
+    runs: that of two completely separated samples."""
+    if n1 < 1 or n2 < 1:
+        raise ValueError(f"rank-sum test needs runs on both sides, got {n1} and {n2}")
+    p, _ = ranksum_test(np.arange(n1, dtype=float), np.arange(n1, n1 + n2, dtype=float), alpha=0.0)
+    return p
+
+
+def ranksum_min_runs(alpha: float = ALPHA) -> int:
+    """The fewest runs per algorithm (equal on both sides) at which the rank-sum test can reach p < ``alpha``."""
+    n = 1
+    while ranksum_floor(n, n) >= alpha:
+        n += 1
+    return n
+
+
 def ranksum(df: Any, reference: str, value: str = "fun", alpha: float = ALPHA) -> Any:
-    """Long table: problem, group, algorithm, p, sign for every algorithm other than ``reference``."""
+    """Long table: problem, group, algorithm, p, sign for every algorithm other than ``reference``, and
+    ``decidable``: whether these sample sizes (``reference_runs`` against ``runs``) can reach p < ``alpha``
+    at all (:func:`ranksum_floor`)."""
     pd = _pd()
     if reference not in set(df["algorithm"]):
         raise ValueError(f"reference algorithm {reference!r} has no stored runs; present: {sorted(set(df['algorithm']))}")
@@ -146,13 +171,19 @@ def ranksum(df: Any, reference: str, value: str = "fun", alpha: float = ALPHA) -
         for alg, s in sub.groupby("algorithm", sort=False):
             if alg == reference:
                 continue
-            p, sign = ranksum_test(ref, s[value].to_numpy(), alpha)
-            rows.append({"problem": problem, "group": group, "order": order, "algorithm": alg, "p": p, "sign": sign})
-    return pd.DataFrame(rows, columns=["problem", "group", "order", "algorithm", "p", "sign"])
+            other = s[value].to_numpy()
+            p, sign = ranksum_test(ref, other, alpha)
+            rows.append({"problem": problem, "group": group, "order": order, "algorithm": alg, "p": p, "sign": sign,
+                         "decidable": ranksum_floor(ref.size, other.size) < alpha, "runs": other.size,
+                         "reference_runs": ref.size})
+    return pd.DataFrame(rows, columns=["problem", "group", "order", "algorithm", "p", "sign", "decidable", "runs",
+                                       "reference_runs"])
 
 
 def ranksum_counts(tests: Any) -> Any:
-    """Table 14: ``"+/=/-"`` strings, algorithms x groups, with an ``Overall`` row."""
+    """Table 14: ``"+/=/-"`` strings, algorithms x groups, with an ``Overall`` row. Tests whose sample
+    sizes cannot reach significance (``decidable`` False) are not counted; a cell with none that can is
+    ``"-"``."""
     pd = _pd()
     groups = list(dict.fromkeys(tests["group"]))
     algs = list(dict.fromkeys(tests["algorithm"]))
@@ -161,11 +192,14 @@ def ranksum_counts(tests: Any) -> Any:
     for g in groups:
         col = {}
         for a in algs:
-            s = tests.loc[(tests["group"] == g) & (tests["algorithm"] == a), "sign"]
+            sel = (tests["group"] == g) & (tests["algorithm"] == a)
+            if "decidable" in tests.columns:
+                sel &= tests["decidable"].astype(bool)
+            s = tests.loc[sel, "sign"]
             c = [int((s == "+").sum()), int((s == "=").sum()), int((s == "-").sum())]
             totals[g] = [t + x for t, x in zip(totals[g], c)]
-            col[a] = "/".join(map(str, c))
-        col["Overall"] = "/".join(map(str, totals[g]))
+            col[a] = "/".join(map(str, c)) if len(s) else "-"
+        col["Overall"] = "/".join(map(str, totals[g])) if sum(totals[g]) else "-"
         table[g] = col
     return pd.DataFrame(table)
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -32,6 +33,7 @@ from .suites import is_application, reference_tables
 
 __all__ = [
     "PAPER_TABLES",
+    "TERMINAL_WIDTH",
     "Table",
     "application_table",
     "build_report",
@@ -89,20 +91,40 @@ class Table:
         key = self.cells.index[i]
         return " ".join(str(k) for k in key) if isinstance(key, tuple) else str(key)
 
-    def to_markdown(self) -> str:
+    def _markdown_cells(self) -> tuple[list[str], list[list[str]]]:
+        """The header and the rows as escaped Markdown cell texts (index first)."""
         def esc(s: str) -> str:
             return s.replace("|", "\\|")
 
         head = [esc(h) for h in self._header()]
-        lines = [f"**{self.title}**", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        rows = []
         for i in range(len(self.cells)):
             row = [esc(self._index_cells(i))]
             for j in range(self.cells.shape[1]):
                 s = esc(fmt(self.cells.iat[i, j]))
                 row.append(f"**{s}**" if self._bold(i, j) else s)
-            lines.append("| " + " | ".join(row) + " |")
+            rows.append(row)
+        return head, rows
+
+    def to_markdown(self, width: int | None = None) -> str:
+        """The table in Markdown. With ``width`` (characters) its columns are split into several
+        Markdown tables of at most that width, each repeating the index column, so that a table printed
+        on a terminal does not wrap; files are written whole (``width=None``)."""
+        if width is not None and width < 20:
+            raise ValueError(f"table width must be at least 20 characters, got {width}")
+        head, rows = self._markdown_cells()
+        title = f"**{self.title}**"
+        lines = textwrap.wrap(title, width) if width else [title]
+        widest = [max([len(head[c])] + [len(r[c]) for r in rows]) for c in range(len(head))]
+        for cols in _column_blocks(widest, width):
+            pick = [0] + cols
+            # On a terminal the columns are aligned (still Markdown); files keep the compact form.
+            pad = (lambda t, c: t.ljust(widest[c])) if width else (lambda t, c: t)
+            rule = ("|" + "|".join("-" * (widest[c] + 2) for c in pick) + "|") if width else "|" + "---|" * len(pick)
+            lines += ["", "| " + " | ".join(pad(head[c], c) for c in pick) + " |", rule]
+            lines += ["| " + " | ".join(pad(r[c], c) for c in pick) + " |" for r in rows]
         if self.note:
-            lines += ["", self.note]
+            lines += [""] + (textwrap.wrap(self.note, width) if width else [self.note])
         return "\n".join(lines) + "\n"
 
     def to_latex(self) -> str:
@@ -140,6 +162,32 @@ class Table:
         return paths
 
 
+#: The width of tables printed on a terminal (``report`` and ``reproduce`` print at this width).
+TERMINAL_WIDTH = 120
+
+
+def _column_blocks(widest: Sequence[int], width: int | None) -> list[list[int]]:
+    """The data columns (1..) in consecutive blocks whose Markdown lines, with the index column (0)
+    in front and every column as wide as ``widest`` says, are at most ``width`` characters wide (one
+    block with every column when ``width`` is None; a column too wide for any block gets a block of
+    its own)."""
+    cols = list(range(1, len(widest)))
+    if width is None or not cols:
+        return [cols]
+    blocks: list[list[int]] = []
+    block: list[int] = []
+    used = 2 + widest[0] + 2  # "| " + index + " |"
+    for c in cols:
+        extra = 1 + widest[c] + 2  # " " + cell + " |"
+        if block and used + extra > width:
+            blocks.append(block)
+            block, used = [], 2 + widest[0] + 2
+        block.append(c)
+        used += extra
+    blocks.append(block)
+    return blocks
+
+
 def _order(algs: Sequence[str]) -> list[str]:
     algs = list(dict.fromkeys(algs))
     return [a for a in PAPER_ORDER if a in algs] + [a for a in algs if a not in PAPER_ORDER]
@@ -147,6 +195,18 @@ def _order(algs: Sequence[str]) -> list[str]:
 
 def _slug(text: str) -> str:
     return "".join(c if c.isalnum() else "_" for c in text).strip("_").lower()
+
+
+def runs_text(counts: Any) -> str:
+    """The runs actually made, from run counts (one per algorithm and problem): "5 runs each", or
+    "3 to 5 runs each" when they differ."""
+    c = [int(v) for v in np.asarray(counts).ravel()]
+    if not c:
+        return "no runs"
+    lo, hi = min(c), max(c)
+    if lo == hi:
+        return f"{lo} run{'s' if lo != 1 else ''} each"
+    return f"{lo} to {hi} runs each"
 
 
 def _func_label(problem: str) -> str:
@@ -204,9 +264,8 @@ def results_table(df: Any, group: str) -> Table:
     index.append(("(W|T|L)", ""))
     cells = pd.DataFrame(rows, index=pd.MultiIndex.from_tuples(index, names=["ID", ""]), columns=algs, dtype=object)
     bold = pd.DataFrame(bold_rows, index=cells.index, columns=algs)
-    n = int(sub.groupby(["problem", "algorithm"]).size().min()) if len(sub) else 0
     return Table(f"results_{_slug(group)}", f"Results on {group}{_paper_no(group, 0, paper_protocol(sub))}, "
-                 f"{n} runs each", cells, bold,
+                 f"{runs_text(sub.groupby(['problem', 'algorithm']).size())}", cells, bold,
                  "Ave/Std of the final best f; bold: the lowest in the row. W|T|L: functions with the best Ave, "
                  "neither best nor worst, the worst Ave.")
 
@@ -220,14 +279,45 @@ def pvalue_table(tests: Any, group: str, reference: str, paper: bool = True) -> 
     p = sub.pivot_table(index="problem", columns="algorithm", values="p", aggfunc="first").reindex(index=keys, columns=algs)
     sign = sub.pivot_table(index="problem", columns="algorithm", values="sign", aggfunc="first").reindex(
         index=keys, columns=algs)
-    cells = pd.DataFrame([[f"{fmt(p.iat[i, j])} ({sign.iat[i, j]})" if not pd.isna(p.iat[i, j]) else "-"
+    decidable = _decidable(sub).pivot_table(index="problem", columns="algorithm", values="decidable",
+                                            aggfunc="first").reindex(index=keys, columns=algs)
+    cells = pd.DataFrame([[_pvalue_cell(p.iat[i, j], sign.iat[i, j], decidable.iat[i, j])
                            for j in range(len(algs))] for i in range(len(keys))],
                          index=pd.Index([_func_label(k) for k in keys], name="ID"), columns=algs)
     bold = pd.DataFrame(~(p.to_numpy() < stats.ALPHA), index=cells.index, columns=algs)
     return Table(f"pvalues_{_slug(group)}", f"Wilcoxon rank-sum p-values, {reference} vs others, {group}"
                  f"{_paper_no(group, 1, paper)}", cells, bold,
                  f"(+) {reference} significantly better, (-) significantly worse, (=) no significant difference "
-                 f"(bold, p >= {stats.ALPHA}).")
+                 f"(bold, p >= {stats.ALPHA}).{_undecidable_note(sub)}")
+
+
+def _decidable(tests: Any) -> Any:
+    """``tests`` with its ``decidable`` column (True for every test of a long table made without one)."""
+    if "decidable" in tests.columns:
+        return tests
+    return tests.assign(decidable=True)
+
+
+def _pvalue_cell(p: float, sign: str, decidable: Any) -> str:
+    if p != p:
+        return "-"
+    return f"{fmt(p)} ({sign if decidable is True or bool(decidable) else 'n/a'})"
+
+
+def _undecidable_note(tests: Any) -> str:
+    """A sentence saying that some (or all) of ``tests`` could not reach significance at their sample sizes."""
+    t = _decidable(tests)
+    if len(t) == 0 or t["decidable"].astype(bool).all():
+        return ""
+    n = stats.ranksum_min_runs()
+    which = "No test is decided" if not t["decidable"].astype(bool).any() else "Tests marked n/a (counted as -)"
+    bad = t[~t["decidable"].astype(bool)]
+    if {"runs", "reference_runs"} <= set(bad.columns):
+        n1, n2 = int(bad["reference_runs"].max()), int(bad["runs"].max())
+        where = f"at {n1} runs against {n2} the smallest p the rank-sum test can give is {stats.ranksum_floor(n1, n2):.3f}"
+    else:
+        where = "these numbers of runs cannot reach it"
+    return (f" {which}: {where}, not below {stats.ALPHA}; a decision needs at least {n} runs per algorithm.")
 
 
 def counts_table(tests: Any, reference: str, paper: bool = True) -> Table:
@@ -235,8 +325,9 @@ def counts_table(tests: Any, reference: str, paper: bool = True) -> Table:
     counts = stats.ranksum_counts(tests)
     counts = counts.reindex(index=_order([a for a in counts.index if a != "Overall"]) + ["Overall"])
     counts.index.name = f"{reference} vs."
+    note = "+/=/-: functions where it is significantly better / not significantly different / worse."
     return Table("ranksum_counts", f"Wilcoxon rank-sum results, {reference} vs others"
-                 f"{_paper_ref('paper Table 14', paper)}", counts)
+                 f"{_paper_ref('paper Table 14', paper)}", counts, note=note + _undecidable_note(tests))
 
 
 def friedman_table(df: Any) -> Table | None:
@@ -321,10 +412,9 @@ def application_table(df: Any, problem: str, reference: str | None) -> Table:
     if not bool(np.all(feas.to_numpy() == 1.0)):
         note = "Feasible runs: " + ", ".join(f"{a} {feas[a]:.0%}" for a in algs) + "."
     no = reference_tables().get(problem_info(problem).func)
-    runs = int(sub.groupby("algorithm").size().min())
     paper_no = _paper_ref(f"paper Table {no}", paper_protocol(sub)) if no else ""
     return Table(f"problem_{_slug(problem)}", f"Results on {problem}{paper_no}, "
-                 f"{runs} runs each", cells, bold, note)
+                 f"{runs_text(sub.groupby('algorithm').size())}", cells, bold, note)
 
 
 def _pd():
@@ -406,7 +496,8 @@ def _agreement(t: Any, algs: Sequence[str], group: str, table_no: Any) -> Table:
     return Table(f"agreement_{_slug(group)}", f"Agreement with paper Table {table_no} on {group} (Ave, |ours - paper|)",
                  cells.astype(object),
                  note="within paper Std: |ours Ave - paper Ave| <= the paper's Std; within both Stds: <= the sum of "
-                      "the paper's and our Std (30 runs each); median ours/paper: ratio of raw f values (F* included)")
+                      f"the paper's Std ({PAPER_BUDGET['runs']} runs each) and ours ({runs_text(t['ours_runs'])}); "
+                      "median ours/paper: ratio of raw f values (F* included)")
 
 
 def paper_comparison(df: Any, reference_dir: str | Path | None = None) -> list[Table]:
@@ -441,7 +532,7 @@ def paper_comparison(df: Any, reference_dir: str | Path | None = None) -> list[T
                 continue
             pval = float(pv.iloc[0])
             rows.append({"func": r["info"].func, "algorithm": r["algorithm"], "ours": r["ave"], "paper": pval,
-                         "ours_std": r["std"], "paper_std": float(paper_std.get((fnum, r["algorithm"]), float("nan"))),
+                         "ours_std": r["std"], "ours_runs": r["runs"], "paper_std": float(paper_std.get((fnum, r["algorithm"]), float("nan"))),
                          "ratio": r["ave"] / pval if pval not in (0.0,) else float("nan"), "order": fnum})
         if not rows:
             continue

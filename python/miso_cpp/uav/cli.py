@@ -3,6 +3,7 @@
 Examples::
 
     python -m miso_cpp uav                                  # the full protocol, every method
+    python -m miso_cpp uav --quick --out results/uav-quick  # the paper's twelve methods, 5 runs
     python -m miso_cpp uav --runs 3 --iters 50 --methods MISO,SO --out results/uav
     python -m miso_cpp uav --init random --infeasible graded --out results/uav-graded
     python -m miso_cpp uav --scenario my_map.toml --save-scenario used.toml
@@ -13,11 +14,13 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import List, Optional, Sequence
+from typing import Any, List, Optional, Sequence
 
 from ..experiments.grid import BASE_SEED, PAPER_BUDGET
+from ..experiments.reproduce import QUICK_RUNS
 from ..experiments.runner import EXECUTORS
-from ..registry import REFERENCE
+from ..experiments.tables import TERMINAL_WIDTH
+from ..registry import PAPER_ALGORITHMS, REFERENCE
 
 __all__ = ["main", "build_parser"]
 
@@ -27,9 +30,13 @@ def build_parser() -> argparse.ArgumentParser:
         prog="python -m miso_cpp uav",
         description="Table 17 of the MISO paper: 3-D UAV path planning, every algorithm over several runs.",
     )
-    p.add_argument("--methods", default=None, help="comma-separated algorithms (default: every method miso_cpp.methods() lists)")
-    p.add_argument("--runs", type=int, default=PAPER_BUDGET["runs"],
-                   help="independent runs per algorithm (default %(default)s)")
+    p.add_argument("--quick", action="store_true",
+                   help=f"a small real experiment, as 'reproduce --quick': the paper's twelve algorithms, "
+                        f"{QUICK_RUNS} runs (unless --methods or --runs say otherwise)")
+    p.add_argument("--methods", default=None, help="comma-separated algorithms (default: every method miso_cpp.methods() "
+                                                   "lists; with --quick the paper's twelve)")
+    p.add_argument("--runs", type=int, default=None,
+                   help=f"independent runs per algorithm (default {PAPER_BUDGET['runs']}; with --quick {QUICK_RUNS})")
     p.add_argument("--iters", type=int, default=PAPER_BUDGET["max_iter"], help="iterations T per run (default %(default)s)")
     p.add_argument("--pop", type=int, default=PAPER_BUDGET["pop_size"], help="population size N (default %(default)s)")
     p.add_argument("--seed", type=int, default=BASE_SEED,
@@ -49,7 +56,45 @@ def build_parser() -> argparse.ArgumentParser:
                    help="how the runs are spread, as in miso-cpp run (default serial: runs in order, in this "
                         "process; 'auto' or 'process' with --workers runs them in parallel)")
     p.add_argument("--workers", type=int, default=None, help="parallel runs (default: all cores)")
+    p.add_argument("--width", type=int, default=TERMINAL_WIDTH,
+                   help="split the printed table into column blocks at most this wide (default %(default)s; 0: no limit)")
     return p
+
+
+def markdown_table(table: Any, width: int | None = TERMINAL_WIDTH) -> str:
+    """Table 17 in Markdown through the reproduction's table code (:class:`~miso_cpp.experiments.tables.Table`):
+    the numbers as every other table prints them, the best of each column bold, at most ``width``
+    characters wide (``None``: one table however wide)."""
+    import pandas as pd
+
+    from ..experiments import stats, tables
+
+    rows = table.rows()
+    if not rows:
+        raise ValueError("the UAV table has no algorithm")
+    index = pd.Index([r["algorithm"] for r in rows], name="Algorithm")
+    cells = pd.DataFrame({
+        "Best": [r["best"] for r in rows], "Median": [r["median"] for r in rows], "Worst": [r["worst"] for r in rows],
+        "Ave": [r["ave"] for r in rows], "Std": [r["std"] for r in rows],
+        "Friedman": [f"{r['friedman_mean_rank']:.2f}" for r in rows], "Rank": [r["friedman_rank"] for r in rows],
+        "Wilcoxon p": [r["wilcoxon_p"] for r in rows], "W": [r["wilcoxon"] for r in rows],
+        "Feasible": [r["feasible_runs"] for r in rows]}, index=index, dtype=object)
+    bold = pd.DataFrame(False, index=index, columns=cells.columns)
+    for c in ("Best", "Median", "Worst", "Ave", "Std"):
+        v = cells[c].astype(float)
+        bold[c] = v == v.min()
+    bold["Rank"] = cells["Rank"].astype(int) == 1
+    runs = len(table.seeds)
+    note = (f"{tables.runs_text([runs])}. Friedman: mean rank over the runs as blocks; W: rank-sum test against "
+            f"{table.reference} ((+) it is significantly better, (-) worse, (=) neither); Feasible: runs ending "
+            "feasible.")
+    if table.reference in table.results and runs and stats.ranksum_floor(runs, runs) >= table.alpha:
+        note += (f" At {runs} runs against {runs} the smallest p the rank-sum test can give is "
+                 f"{stats.ranksum_floor(runs, runs):.3f}, not below {table.alpha}: no difference can be significant "
+                 f"(that needs at least {stats.ranksum_min_runs(table.alpha)} runs).")
+    t = tables.Table("uav_table17", f"UAV path planning ({table.scenario.name}), Table 17 of the paper", cells, bold,
+                     note)
+    return t.to_markdown(width)
 
 
 def _scenario(spec: str):
@@ -78,6 +123,8 @@ def _out_dir(path: str) -> Path:
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     args = build_parser().parse_args(list(argv) if argv is not None else None)
+    if args.runs is None:
+        args.runs = QUICK_RUNS if args.quick else PAPER_BUDGET["runs"]
     runs_file = None
     writer = None
     out = None
@@ -103,9 +150,15 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                 save_scenario(sc, args.save_scenario)
             except OSError as exc:
                 raise ValueError(f"--save-scenario {args.save_scenario}: {exc.strerror or exc}") from None
+        if args.width < 0 or 0 < args.width < 20:
+            raise ValueError(f"--width must be 0 (no limit) or at least 20, got {args.width}")
         methods: Optional[List[str]] = None
         if args.methods:
             methods = [m.strip() for m in args.methods.split(",") if m.strip()]
+        elif args.quick:
+            import miso_cpp
+
+            methods = [m for m in PAPER_ALGORITHMS if m in miso_cpp.method_names()]
         progress = None if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
         on_run = None
         if out is not None:
@@ -141,7 +194,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     cfg = table.config
     print(f"UAV path planning ({sc.name}): {cfg['runs']} runs, N = {cfg['pop']}, T = {cfg['iters']}, "
           f"{cfg['init']} start, {sc.infeasible} penalty, base seed {cfg['seed']}")
-    print(table.format())
+    print(markdown_table(table, args.width or None))
     if out is not None:
         try:
             files = table.write(out)

@@ -1,0 +1,198 @@
+"""The figures against the runs they are drawn from, side by side in one run on this machine.
+
+1. ``miso-cpp reproduce --quick --no-figures``: the quick plan's runs (and tables), wall time.
+2. ``miso-cpp plot`` on that store: every figure of the quick store (PNG and PDF), wall time; the goal is
+   at most half of (1).
+3. The full reproduction's figures (goal: under 60 s), on a store of the full grid's size: the paper's
+   30 runs of the twelve algorithms on CEC2017 D = 10/30/50/100, CEC2022 D = 10/20, the engineering
+   problems and UAV, and the ablation variants on CEC2017 D = 100 and CEC2022 D = 20, every run with its
+   convergence curve and diagnostics. Running that grid takes days here, so the store is *sampled*:
+   each of its runs is a copy (row, curve and diagnostics, byte for byte) of a run of the same algorithm
+   in the quick store, so every curve has the real length (T + 1 = 501 points) and shape, and the figure
+   code does exactly the work it does on real runs of that size. Then ``write_figures`` draws it as
+   ``reproduce --full`` does (the report algorithms the full plan's, every figure kind), in a fresh
+   process, the store read included.
+
+Each step runs in its own process, one after another; the machine's load is recorded before and after.
+
+    PYTHONPATH=python python bench/bench_plots.py                 # writes bench/results/plots.md
+    PYTHONPATH=python python bench/bench_plots.py --quick-store results/quick/runs.sqlite   # reuse runs
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shlex
+import sqlite3
+import subprocess
+import sys
+import tempfile
+import time
+import zlib
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+from machine import loadavg  # noqa: E402
+
+#: The full reproduction's grid as the issue states it (CEC2017 at D = 10 too, a superset of full_plan's).
+FULL_SPECS = ["cec2017:all:10", "cec2017:all:30", "cec2017:all:50", "cec2017:all:100", "cec2022:all:10",
+              "cec2022:all:20", "engineering:all", "uav"]
+ABLATION_SPECS = ["cec2017:all:100", "cec2022:all:20"]
+
+
+def _timed(cmd: list[str], env: dict[str, str], log: Path) -> float:
+    start = time.perf_counter()
+    with log.open("w") as fh:
+        rc = subprocess.run(cmd, env=env, stdout=fh, stderr=subprocess.STDOUT).returncode
+    took = time.perf_counter() - start
+    if rc != 0:
+        raise SystemExit(f"{shlex.join(cmd)} failed ({rc}); see {log}")
+    return took
+
+
+def build_sampled_store(source: Path, path: Path, runs: int) -> int:
+    """A store of the full grid's size whose runs are copies of ``source``'s runs (same algorithm;
+    CEC problems from CEC runs, the others from the others). Returns the number of runs."""
+    from miso_cpp import method_names
+    from miso_cpp.experiments import ResultStore
+    from miso_cpp.experiments.grid import expand_problems, problem_info
+    from miso_cpp.registry import ABLATION, PAPER_ALGORITHMS
+
+    ResultStore(path).close()  # the schema, written by the store itself
+    src = sqlite3.connect(f"file:{source}?mode=ro", uri=True)
+    cols = [r[1] for r in src.execute("PRAGMA table_info(runs)")]
+    rows = {r[0]: r for r in src.execute(f"SELECT {', '.join(cols)} FROM runs")}
+    curves = {r[0]: r[1:] for r in src.execute("SELECT run_id, nfev, best FROM curves")}
+    diags: dict[int, list[tuple[str, bytes]]] = {}
+    for rid, name, data in src.execute("SELECT run_id, name, data FROM diagnostics"):
+        diags.setdefault(rid, []).append((name, data))
+    at = {c: i for i, c in enumerate(cols)}
+    pool: dict[tuple[str, bool], list[int]] = {}
+    for rid, r in rows.items():
+        pool.setdefault((r[at["algorithm"]], r[at["suite"]].startswith("cec")), []).append(rid)
+    have = set(method_names())
+    blocks = [([a for a in PAPER_ALGORITHMS if a in have], expand_problems(FULL_SPECS)),
+              ([a for a in ABLATION if a in have and a not in PAPER_ALGORITHMS], expand_problems(ABLATION_SPECS))]
+    db = sqlite3.connect(str(path))
+    db.execute("PRAGMA synchronous=OFF")
+    n = 0
+    new_id = 0
+    with db:
+        for algs, problems in blocks:
+            for alg in algs:
+                for problem in problems:
+                    info = problem_info(problem)
+                    candidates = pool.get((alg, info.suite.startswith("cec"))) or pool[(alg, True)]
+                    for run in range(runs):
+                        rid = candidates[(zlib.crc32(problem.encode()) + run) % len(candidates)]
+                        row = list(rows[rid])
+                        new_id += 1
+                        row[at["id"]] = new_id
+                        row[at["key"]] = f"sampled|{alg}|{problem}|{run}"
+                        row[at["problem"]], row[at["suite"]], row[at["func"]] = problem, info.suite, info.func
+                        if info.dim is not None:
+                            row[at["dim"]] = info.dim
+                        row[at["run"]] = run
+                        db.execute(f"INSERT INTO runs ({', '.join(cols)}) VALUES ({', '.join('?' * len(cols))})", row)
+                        db.execute("INSERT INTO curves VALUES (?,?,?)", (new_id, *curves[rid]))
+                        db.executemany("INSERT INTO diagnostics VALUES (?,?,?)",
+                                       [(new_id, name, data) for name, data in diags.get(rid, [])])
+                        n += 1
+    db.close()
+    return n
+
+
+_FULL_FIGURES = """
+import sys, time
+from miso_cpp.experiments import ResultStore
+from miso_cpp.experiments.reproduce import write_figures
+from miso_cpp.registry import PAPER_ALGORITHMS
+start = time.perf_counter()
+with ResultStore(sys.argv[1], readonly=True) as store:
+    df = store.runs()
+    print(f"read {len(df)} runs in {time.perf_counter() - start:.1f} s", flush=True)
+    files = write_figures(store, df, sys.argv[2], ("png", "pdf"), report_algorithms=list(PAPER_ALGORITHMS),
+                          log=lambda s: print(s, flush=True))
+print(f"{len(files)} files", flush=True)
+"""
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--work", default=None, help="directory for the stores and figures (default: a temporary one)")
+    ap.add_argument("--quick-store", default=None,
+                    help="use this quick store instead of running reproduce --quick (then step 1 is not measured)")
+    ap.add_argument("--runs", type=int, default=30, help="runs per algorithm and problem of the sampled full store")
+    ap.add_argument("--out", default=str(HERE / "results" / "plots.md"))
+    a = ap.parse_args(argv)
+
+    work = Path(a.work) if a.work else Path(tempfile.mkdtemp(prefix="bench_plots_"))
+    work.mkdir(parents=True, exist_ok=True)
+    env = dict(os.environ)
+    py = sys.executable
+    lines: list[str] = []
+    loads = [("start", loadavg())]
+
+    runs_s = None
+    if a.quick_store:
+        quick_db = Path(a.quick_store)
+    else:
+        quick_db = work / "quick" / "runs.sqlite"
+        cmd = [py, "-m", "miso_cpp", "reproduce", "--quick", "--no-figures", "--no-progress", "--out", str(work / "quick")]
+        print("runs:", shlex.join(cmd), flush=True)
+        runs_s = _timed(cmd, env, work / "reproduce_quick.log")
+        loads.append(("after the quick runs", loadavg()))
+        print(f"  {runs_s:.1f} s", flush=True)
+
+    cmd = [py, "-m", "miso_cpp", "plot", "--db", str(quick_db), "--out", str(work / "quick_figures")]
+    print("quick figures:", shlex.join(cmd), flush=True)
+    plot_s = _timed(cmd, env, work / "plot_quick.log")
+    loads.append(("after the quick figures", loadavg()))
+    print(f"  {plot_s:.1f} s", flush=True)
+    quick_files = len(list((work / "quick_figures").iterdir()))
+
+    full_db = work / "full_sampled" / "runs.sqlite"
+    if full_db.exists():
+        full_db.unlink()
+    print("building the sampled full-size store ...", flush=True)
+    n_full = build_sampled_store(quick_db, full_db, a.runs)
+    cmd = [py, "-c", _FULL_FIGURES, str(full_db), str(work / "full_figures")]
+    print(f"full figures ({n_full} runs) ...", flush=True)
+    full_s = _timed(cmd, env, work / "plot_full.log")
+    loads.append(("after the full figures", loadavg()))
+    print(f"  {full_s:.1f} s", flush=True)
+    full_log = (work / "plot_full.log").read_text().strip().splitlines()
+
+    lines += ["# Figures against runs, side by side", "",
+              "Command: `PYTHONPATH=python python bench/bench_plots.py" + (f" --quick-store {a.quick_store}"
+                                                                         if a.quick_store else "") + "`", "",
+              f"Machine: {os.cpu_count()} CPUs, shared; load (/proc/loadavg):", ""]
+    lines += [f"- {when}: `{load}`" for when, load in loads]
+    lines += ["", "| step | command | wall time (s) |", "|---|---|---|"]
+    if runs_s is not None:
+        lines.append(f"| quick runs | `miso-cpp reproduce --quick --no-figures` | {runs_s:.1f} |")
+    lines.append(f"| quick figures ({quick_files} files) | `miso-cpp plot --db QUICK/runs.sqlite` | {plot_s:.1f} |")
+    lines.append(f"| full figures, sampled store of {n_full} runs | `write_figures` as `reproduce --full` calls it | "
+                 f"{full_s:.1f} |")
+    lines.append("")
+    if runs_s is not None:
+        lines.append(f"Quick figures / quick runs: {plot_s / runs_s:.2f} (goal: at most 0.5).")
+    lines.append(f"Full figures: {full_s:.1f} s (goal: under 60 s).")
+    lines += ["", "The full figures' log (a line per figure kind):", "", "```"] + full_log + ["```", ""]
+    lines += ["The sampled store: every run of the full grid (the twelve algorithms x 30 runs on CEC2017 "
+              "D = 10/30/50/100, CEC2022 D = 10/20, the engineering problems and UAV; SO, DSO, LSO, BSO, MISO "
+              "on CEC2017 D = 100 and CEC2022 D = 20) is a byte-for-byte copy of a quick run of the same "
+              "algorithm (row, 501-point curve, diagnostics), so the figure code reads and draws as much as on "
+              "the real store.", ""]
+    out = Path(a.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text("\n".join(lines))
+    print(f"written {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
