@@ -89,6 +89,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help=f"comma-separated: {', '.join(_FIGURE_KINDS)}, or all")
     pl.add_argument("--algorithms", default=None, help="restrict the comparison figures to these algorithms")
     pl.add_argument("--format", default="png,pdf")
+    pl.add_argument("--workers", type=int, default=None,
+                    help="processes drawing the figures (default: one per core; 1: in this process)")
 
     ex = sub.add_parser("export", help="stored runs to CSV and/or Parquet")
     ex.add_argument("--db", default=_DEFAULT_DB)
@@ -315,6 +317,8 @@ def _cmd_plot(a: argparse.Namespace) -> int:
     if bad or kinds == []:
         raise ValueError(f"unknown figure kind {bad[0] if bad else a.kind!r}; use {', '.join(_FIGURE_KINDS)} or all")
     _need_matplotlib("plot")
+    if a.workers is not None and a.workers < 1:
+        raise ValueError(f"--workers must be >= 1, got {a.workers}")
     a.db = _store_path(a.db)
     if a.out is None:
         a.out = str(Path(a.db).parent / "figures")
@@ -324,7 +328,7 @@ def _cmd_plot(a: argparse.Namespace) -> int:
             _restrict(df, a.algorithms)
         _out_dir(a.out, "--out")
         files = write_figures(store, df, a.out, formats, kinds, _csv(a.algorithms) if a.algorithms else None,
-                              log=lambda s: print(s, file=sys.stderr))
+                              log=lambda s: print(s, file=sys.stderr, flush=True), workers=a.workers)
     for f in files:
         print(f)
     return 0

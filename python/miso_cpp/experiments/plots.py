@@ -178,10 +178,12 @@ def convergence(store: ResultStore, df: Any, problems: Sequence[str] | None = No
             # They are left out of the curve (NaN is not drawn).
             Y[~np.isfinite(Y)] = np.nan
             med, q1, q3 = _median_band(Y)
-            t = np.arange(length)
-            ax.plot(t, med, color=colors[a], lw=2.0 if a == REFERENCE else 1.2, label=a,
-                    marker=_MARKERS[i % len(_MARKERS)], markevery=max(1, length // 6), ms=4)
-            ax.fill_between(t, q1, q3, color=colors[a], alpha=0.12, lw=0)
+            every = max(1, length // 6)
+            keep = drawn_points((med, q1, q3), np.arange(0, length, every))
+            t = np.arange(length)[keep]
+            ax.plot(t, med[keep], color=colors[a], lw=2.0 if a == REFERENCE else 1.2, label=a,
+                    marker=_MARKERS[i % len(_MARKERS)], markevery=list(np.flatnonzero(t % every == 0)), ms=4)
+            ax.fill_between(t, q1[keep], q3[keep], color=colors[a], alpha=0.12, lw=0)
             allv.append(med)
         _log_if_decades(ax, np.concatenate(allv) if allv else np.array([]))
         ax.set_title(k, fontsize=10)
@@ -191,6 +193,24 @@ def convergence(store: ResultStore, df: Any, problems: Sequence[str] | None = No
     fig.suptitle(title, fontsize=12)
     _legend(fig, axes, len(algs))
     return fig
+
+
+def drawn_points(curves: Sequence[np.ndarray], marked: Sequence[int] = ()) -> np.ndarray:
+    """The indices of the points that shape the polylines through ``curves`` (equal-length arrays drawn
+    against the same x): the first and last, every ``marked`` one, and each point where some curve
+    changes on either side. A point inside a flat stretch of every curve lies on the segment between
+    its neighbours, so leaving it out draws the same lines and bands; best-so-far curves are flat for
+    most of a run, and the files get that much smaller and faster to write."""
+    Y = np.vstack([np.asarray(c, dtype=float) for c in curves])
+    n = Y.shape[1]
+    keep = np.zeros(n, dtype=bool)
+    if n:
+        keep[[0, n - 1]] = True
+        same = (Y[:, 1:] == Y[:, :-1]).all(axis=0)  # NaN never equals: kept, so gaps stay where they are
+        keep[1:] |= ~same
+        keep[:-1] |= ~same
+        keep[np.asarray(marked, dtype=int)] = True
+    return np.flatnonzero(keep)
 
 
 def _median_band(Y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -138,11 +138,13 @@ FIGURE_KINDS = ("convergence", "box", "friedman", "sankey", "radar", "exploratio
 
 def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[str] = ("png", "pdf"),
                   kinds: Sequence[str] | None = None, report_algorithms: Sequence[str] | None = None,
-                  log: Callable[[str], None] | None = None) -> list[Path]:
+                  log: Callable[[str], None] | None = None, workers: int | None = None) -> list[Path]:
     """Every figure that applies to the runs in ``df``; returns the files written.
 
     ``log`` gets a line per figure kind as it is finished (its files and seconds), and one per figure
-    kind that does not apply to these runs."""
+    kind that does not apply to these runs. The figures are independent, so ``workers`` processes draw
+    them (default: one per core; 1: all in this process); each worker reads the store for itself,
+    and the files are the same whatever the number."""
     import time
 
     from . import plots, stats
@@ -151,8 +153,12 @@ def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[st
 
     log = log or (lambda s: None)
     kinds = list(kinds) if kinds else list(FIGURE_KINDS)
+    unknown = [k for k in kinds if k not in FIGURE_KINDS]
+    if unknown:
+        raise ValueError(f"unknown figure kind {unknown[0]!r}; use {', '.join(FIGURE_KINDS)}")
+    if workers is not None and workers < 1:
+        raise ValueError(f"figure workers must be >= 1, got {workers}")
     out = Path(out_dir)
-    written: list[Path] = []
     main = df if not report_algorithms else df[df["algorithm"].isin(list(report_algorithms))]
     groups: dict[str, list[str]] = {}
     for k in main["problem"].unique():
@@ -163,79 +169,159 @@ def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[st
     def slug(s: str) -> str:
         return "".join(c if c.isalnum() else "_" for c in s).strip("_").lower()
 
-    ranking: dict[str, Any] | None = None
+    # Fig 8 and Fig 11 draw the same Friedman ranking: computed once, here.
+    sdf = main[main["problem"].isin([k for ks in suite_groups.values() for k in ks])]
+    ranking = stats.friedman(sdf) if {"friedman", "sankey"} & set(kinds) and len(sdf) else {}
 
-    def suite_ranking() -> dict[str, Any]:
-        # Fig 8 and Fig 11 draw the same Friedman ranking: computed once.
-        nonlocal ranking
-        if ranking is None:
-            ranking = stats.friedman(main[main["problem"].isin([k for ks in suite_groups.values() for k in ks])])
-        return ranking
+    # (kind, file name, the figure from a store); a kind with nothing to draw has no job.
+    jobs: list[tuple[str, str, Callable[[Any], Any]]] = []
+    for kind in kinds:
+        if kind == "convergence":
+            for g, ks in suite_groups.items():
+                jobs.append((kind, f"convergence_{slug(g)}",
+                             lambda st, ks=ks, g=g: plots.convergence(st, main, ks, title=f"Convergence on {g}")))
+            if apps:
+                jobs.append((kind, "convergence_applications",
+                             lambda st: plots.convergence(st, main, apps, title="Convergence on applications")))
+        elif kind == "box":
+            for g, ks in suite_groups.items():
+                jobs.append((kind, f"box_{slug(g)}", lambda st, ks=ks, g=g: plots.boxplots(main, ks,
+                                                                                          title=f"Final results on {g}")))
+            if apps:
+                jobs.append((kind, "box_applications",
+                             lambda st: plots.boxplots(main, apps, title="Final results on applications")))
+        elif kind == "friedman":
+            if len(sdf):
+                jobs.append((kind, "friedman_bars", lambda st: plots.friedman_bars(sdf, ranking=ranking)))
+        elif kind == "sankey":
+            by_suite: dict[str, list[str]] = {}
+            for g, ks in suite_groups.items():
+                by_suite.setdefault(problem_info(ks[0]).suite, []).append(g)
+            for suite, gs in by_suite.items():
+                if len(gs) >= 2:
+                    gs = sorted(gs, key=lambda g: problem_info(suite_groups[g][0]).dim)
+                    jobs.append((kind, f"ranking_sankey_{slug(suite)}",
+                                 lambda st, gs=gs, suite=suite: plots.ranking_sankey(
+                                     main, gs, title=f"Friedman ranking on {suite} across dimensions",
+                                     ranking=ranking)))
+        elif kind == "radar":
+            if len(apps) >= 3:
+                jobs.append((kind, "radar_applications", lambda st: plots.radar(main, apps)))
+        elif kind == "exploration":
+            for g, ks in suite_groups.items():
+                jobs.append((kind, f"exploration_{slug(g)}",
+                             lambda st, ks=ks: plots.exploration(st, df, registry.REFERENCE, ks)))
+        elif kind == "diversity":
+            for g, ks in suite_groups.items():
+                jobs.append((kind, f"diversity_{slug(g)}",
+                             lambda st, ks=ks: plots.diversity(st, df, (registry.BASELINE, registry.REFERENCE), ks)))
+        elif kind == "ablation":
+            abl = [a for a in ABLATION if a in set(df["algorithm"])]
+            if len(abl) >= 3:
+                for g, ks in suite_groups.items():
+                    ok = [k for k in ks if set(abl) <= set(df.loc[df["problem"] == k, "algorithm"])]
+                    if ok:
+                        jobs.append((kind, f"ablation_{slug(g)}",
+                                     lambda st, ok=ok, g=g, abl=abl: plots.convergence(st, df, ok, abl,
+                                                                                       title=f"Ablation on {g}")))
+        elif kind == "qualitative":
+            jobs.append((kind, "qualitative_2d", lambda st: qualitative_figure()))
 
-    for number, kind in enumerate(kinds, 1):
-        start, before = time.perf_counter(), len(written)
+    start = time.perf_counter()
+    left = {k: sum(1 for j in jobs if j[0] == k) for k in kinds}
+    files: dict[str, list[Path]] = {k: [] for k in kinds}
+    skipped: dict[str, list[str]] = {k: [] for k in kinds}
+    number = {k: i for i, k in enumerate(kinds, 1)}
+
+    def done(kind: str) -> None:
+        head = f"figures {number[kind]}/{len(kinds)} {kind}: "
+        if skipped[kind] and not files[kind]:
+            log(head + "skipped: " + "; ".join(dict.fromkeys(skipped[kind])))
+        elif not files[kind]:
+            log(head + "none apply to these runs")
+        else:
+            log(head + f"{len(files[kind])} files ({time.perf_counter() - start:.1f} s since the first figure)")
+
+    told = 0
+
+    def tell() -> None:  # every finished kind, in the order of the kinds (the jobs finish in that order)
+        nonlocal told
+        while told < len(kinds) and not left[kinds[told]]:
+            done(kinds[told])
+            told += 1
+
+    tell()
+    for index, result in _draw(jobs, store, out, formats, workers):
+        kind = jobs[index][0]
+        if isinstance(result, str):
+            skipped[kind].append(result)
+        else:
+            files[kind] += result
+        left[kind] -= 1
+        tell()
+    return [p for k in kinds for p in files[k]]
+
+
+#: The figure jobs of the running :func:`write_figures`, for the forked workers that draw them.
+_JOBS: list[tuple[str, str, Callable[[Any], Any]]] = []
+_WORKER_STORE: list[Any] = []
+
+
+def _draw_one(index: int, store: Any, out: Path, formats: Sequence[str]) -> list[Path] | str:
+    """Draw and save job ``index``; a ValueError (the figure does not apply) is returned as its message."""
+    from . import plots
+
+    _, name, make = _JOBS[index]
+    try:
+        fig = make(store)
+    except ValueError as exc:
+        return str(exc)
+    return plots.save(fig, out, name, formats)
+
+
+def _worker_draw(args: tuple[int, str, Path, Sequence[str]]) -> tuple[int, list[Path] | str]:
+    index, path, out, formats = args
+    if not _WORKER_STORE:
+        from .store import ResultStore
+
+        _WORKER_STORE.append(ResultStore(path, readonly=True))
+    return index, _draw_one(index, _WORKER_STORE[0], out, formats)
+
+
+def _draw(jobs: list[tuple[str, str, Callable[[Any], Any]]], store: Any, out: Path, formats: Sequence[str],
+          workers: int | None) -> Any:
+    """Yield (job index, files or skip message) as the jobs finish, in job order."""
+    import multiprocessing
+    import os
+
+    from ..parallel import _worker_init
+    from .runner import _default_workers
+
+    n = min(workers or _default_workers(), len(jobs))
+    path = getattr(store, "path", None)
+    # Workers are forked so that they inherit the runs and the jobs (a spawned one would have to be sent
+    # them, and import everything again); where fork is not available they are drawn here.
+    if n <= 1 or path is None or "fork" not in multiprocessing.get_all_start_methods():
+        _JOBS[:] = jobs
         try:
-            if kind == "convergence":
-                for g, ks in suite_groups.items():
-                    written += plots.save(plots.convergence(store, main, ks, title=f"Convergence on {g}"), out,
-                                          f"convergence_{slug(g)}", formats)
-                if apps:
-                    written += plots.save(plots.convergence(store, main, apps, title="Convergence on applications"),
-                                          out, "convergence_applications", formats)
-            elif kind == "box":
-                for g, ks in suite_groups.items():
-                    written += plots.save(plots.boxplots(main, ks, title=f"Final results on {g}"), out,
-                                          f"box_{slug(g)}", formats)
-                if apps:
-                    written += plots.save(plots.boxplots(main, apps, title="Final results on applications"), out,
-                                          "box_applications", formats)
-            elif kind == "friedman":
-                sdf = main[main["problem"].isin([k for ks in suite_groups.values() for k in ks])]
-                if len(sdf):
-                    written += plots.save(plots.friedman_bars(sdf, ranking=suite_ranking()), out, "friedman_bars",
-                                          formats)
-            elif kind == "sankey":
-                by_suite: dict[str, list[str]] = {}
-                for g, ks in suite_groups.items():
-                    by_suite.setdefault(problem_info(ks[0]).suite, []).append(g)
-                for suite, gs in by_suite.items():
-                    if len(gs) >= 2:
-                        gs = sorted(gs, key=lambda g: problem_info(suite_groups[g][0]).dim)
-                        written += plots.save(plots.ranking_sankey(main, gs, title=f"Friedman ranking on {suite} "
-                                                                   "across dimensions", ranking=suite_ranking()),
-                                              out, f"ranking_sankey_{slug(suite)}", formats)
-            elif kind == "radar":
-                if len(apps) >= 3:
-                    written += plots.save(plots.radar(main, apps), out, "radar_applications", formats)
-            elif kind == "exploration":
-                for g, ks in suite_groups.items():
-                    written += plots.save(plots.exploration(store, df, registry.REFERENCE, ks), out, f"exploration_{slug(g)}",
-                                          formats)
-            elif kind == "diversity":
-                for g, ks in suite_groups.items():
-                    written += plots.save(plots.diversity(store, df, (registry.BASELINE, registry.REFERENCE), ks), out,
-                                          f"diversity_{slug(g)}", formats)
-            elif kind == "ablation":
-                abl = [a for a in ABLATION if a in set(df["algorithm"])]
-                if len(abl) >= 3:
-                    for g, ks in suite_groups.items():
-                        ok = [k for k in ks if set(abl) <= set(df.loc[df["problem"] == k, "algorithm"])]
-                        if ok:
-                            written += plots.save(plots.convergence(store, df, ok, abl, title=f"Ablation on {g}"),
-                                                  out, f"ablation_{slug(g)}", formats)
-            elif kind == "qualitative":
-                written += plots.save(qualitative_figure(), out, "qualitative_2d", formats)
-            else:
-                raise ValueError(f"unknown figure kind {kind!r}")
-        except ValueError as exc:
-            if str(exc).startswith("unknown figure kind"):
-                raise
-            log(f"figures {number}/{len(kinds)} {kind}: skipped: {exc}")
-            continue
-        made = len(written) - before
-        log(f"figures {number}/{len(kinds)} {kind}: "
-            + (f"{made} files in {time.perf_counter() - start:.1f} s" if made else "none apply to these runs"))
-    return written
+            for i in range(len(jobs)):
+                yield i, _draw_one(i, store, out, formats)
+        finally:
+            _JOBS.clear()
+        return
+    _JOBS[:] = jobs
+    ctx = multiprocessing.get_context("fork")
+    pool = ctx.Pool(n, initializer=_worker_init, initargs=(os.getpid(),))
+    try:
+        tasks = [(i, str(path), out, tuple(formats)) for i in range(len(jobs))]
+        yield from pool.imap(_worker_draw, tasks)
+        pool.close()
+    except BaseException:
+        pool.terminate()  # Ctrl-C or an error: the workers stop at once
+        raise
+    finally:
+        pool.join()
+        _JOBS.clear()
 
 
 def qualitative_figure(algorithm: str = registry.REFERENCE, max_iter: int = 200, seed: int = 0) -> Any:
@@ -297,6 +383,6 @@ def reproduce(plan: Plan, out_dir: str | Path, *, executor: str = "auto", worker
         files: list[Path] = []
         if figures:
             files = write_figures(store, df, out / "figures", formats, report_algorithms=plan.report_algorithms,
-                                  log=lambda s: print(s, file=stream))
+                                  log=lambda s: print(s, file=stream, flush=True), workers=workers)
             print(f"figures: {len(files)} files in {out / 'figures'}", file=stream)
         return {"summary": summary, "tables": built, "figures": files, "expected": len(keys)}
