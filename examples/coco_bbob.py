@@ -1,6 +1,6 @@
 """A COCO bbob experiment: cocoex problems passed straight to miso_cpp.minimize, post-processed by cocopp.
 
-    pip install coco-experiment cocopp
+    pip install coco-experiment cocopp six      # cocopp imports six without declaring it
     python examples/coco_bbob.py --out coco_run            # writes coco_run/exdata and coco_run/ppdata
 
 Each problem is observed by COCO's observer (standard COCO data under exdata/); cocopp turns the data
