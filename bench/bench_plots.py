@@ -43,10 +43,14 @@ FULL_SPECS = ["cec2017:all:10", "cec2017:all:30", "cec2017:all:50", "cec2017:all
 ABLATION_SPECS = ["cec2017:all:100", "cec2022:all:20"]
 
 
-def _timed(cmd: list[str], env: dict[str, str], log: Path) -> float:
+def _timed(cmd: list[str], env: dict[str, str], log: Path, timeout: float | None = None) -> float | None:
+    """Wall time of ``cmd`` (its output to ``log``); None when it was stopped after ``timeout`` seconds."""
     start = time.perf_counter()
     with log.open("w") as fh:
-        rc = subprocess.run(cmd, env=env, stdout=fh, stderr=subprocess.STDOUT).returncode
+        try:
+            rc = subprocess.run(cmd, env=env, stdout=fh, stderr=subprocess.STDOUT, timeout=timeout).returncode
+        except subprocess.TimeoutExpired:
+            return None
     took = time.perf_counter() - start
     if rc != 0:
         raise SystemExit(f"{shlex.join(cmd)} failed ({rc}); see {log}")
@@ -126,6 +130,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick-store", default=None,
                     help="use this quick store instead of running reproduce --quick (then step 1 is not measured)")
     ap.add_argument("--runs", type=int, default=30, help="runs per algorithm and problem of the sampled full store")
+    ap.add_argument("--full-timeout", type=float, default=None,
+                    help="stop the full figures after this many seconds and record the kinds finished by then")
     ap.add_argument("--out", default=str(HERE / "results" / "plots.md"))
     a = ap.parse_args(argv)
 
@@ -161,9 +167,9 @@ def main(argv: list[str] | None = None) -> int:
     n_full = build_sampled_store(quick_db, full_db, a.runs)
     cmd = [py, "-c", _FULL_FIGURES, str(full_db), str(work / "full_figures")]
     print(f"full figures ({n_full} runs) ...", flush=True)
-    full_s = _timed(cmd, env, work / "plot_full.log")
+    full_s = _timed(cmd, env, work / "plot_full.log", a.full_timeout)
     loads.append(("after the full figures", loadavg()))
-    print(f"  {full_s:.1f} s", flush=True)
+    print(f"  {full_s:.1f} s" if full_s is not None else f"  stopped after {a.full_timeout:.0f} s", flush=True)
     full_log = (work / "plot_full.log").read_text().strip().splitlines()
 
     lines += ["# Figures against runs, side by side", "",
@@ -175,12 +181,13 @@ def main(argv: list[str] | None = None) -> int:
     if runs_s is not None:
         lines.append(f"| quick runs | `miso-cpp reproduce --quick --no-figures` | {runs_s:.1f} |")
     lines.append(f"| quick figures ({quick_files} files) | `miso-cpp plot --db QUICK/runs.sqlite` | {plot_s:.1f} |")
+    full_text = f"{full_s:.1f}" if full_s is not None else f"stopped after {a.full_timeout:.0f}"
     lines.append(f"| full figures, sampled store of {n_full} runs | `write_figures` as `reproduce --full` calls it | "
-                 f"{full_s:.1f} |")
+                 f"{full_text} |")
     lines.append("")
     if runs_s is not None:
         lines.append(f"Quick figures / quick runs: {plot_s / runs_s:.2f} (goal: at most 0.5).")
-    lines.append(f"Full figures: {full_s:.1f} s (goal: under 60 s).")
+    lines.append(f"Full figures: {full_text} s (goal: under 60 s).")
     lines += ["", "The full figures' log (a line per figure kind):", "", "```"] + full_log + ["```", ""]
     lines += ["The sampled store: every run of the full grid (the twelve algorithms x 30 runs on CEC2017 "
               "D = 10/30/50/100, CEC2022 D = 10/20, the engineering problems and UAV; SO, DSO, LSO, BSO, MISO "
