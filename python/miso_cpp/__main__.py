@@ -8,6 +8,7 @@ Examples::
     miso-cpp report --db results/runs.sqlite --reference MISO --out results/tables
     miso-cpp plot --db results/runs.sqlite --out results/figures
     miso-cpp export --db results/runs.sqlite --csv runs.csv --parquet runs.parquet
+    miso-cpp export --db results/runs.sqlite --ioh ioh_data --coco coco_data   # IOHanalyzer, cocopp
     miso-cpp reproduce --quick            # a few minutes on 2 cores; tables printed, figures written
     miso-cpp reproduce --full             # the whole paper
     miso-cpp uav ...                      # the Table 17 experiment of miso_cpp.uav
@@ -80,10 +81,14 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--algorithms", default=None, help="restrict the comparison figures to these algorithms")
     pl.add_argument("--format", default="png,pdf")
 
-    ex = sub.add_parser("export", help="stored runs to CSV and/or Parquet")
+    ex = sub.add_parser("export", help="stored runs to CSV, Parquet, IOHprofiler's or COCO's format")
     ex.add_argument("--db", default=_DEFAULT_DB)
     ex.add_argument("--csv", default=None)
     ex.add_argument("--parquet", default=None)
+    ex.add_argument("--ioh", default=None, metavar="DIR",
+                    help="IOHprofiler's format (IOHanalyzer, iohinspector) into this new or empty directory")
+    ex.add_argument("--coco", default=None, metavar="DIR",
+                    help="COCO's format (cocopp) into this new or empty directory")
 
     rp = sub.add_parser("reproduce", help="run the paper's experiments, print the tables, write the figures")
     mode = rp.add_mutually_exclusive_group()
@@ -280,10 +285,14 @@ def _cmd_plot(a: argparse.Namespace) -> int:
 
 
 def _cmd_export(a: argparse.Namespace) -> int:
+    from .experiments.export import EXPORT_FORMATS, check_dir
     from .experiments.store import _output_file
 
-    if not a.csv and not a.parquet:
-        raise ValueError("give --csv PATH and/or --parquet PATH")
+    dirs = {name: getattr(a, name) for name in EXPORT_FORMATS if getattr(a, name)}
+    if not a.csv and not a.parquet and not dirs:
+        raise ValueError("give --csv PATH, --parquet PATH, " + ", ".join(f"--{n} DIR" for n in EXPORT_FORMATS))
+    for root in dirs.values():
+        check_dir(root)
     if a.parquet and importlib.util.find_spec("pyarrow") is None:
         raise ValueError("export --parquet needs pyarrow: pip install 'miso_cpp[parquet]'")
     with _open_db(a.db) as store:
@@ -294,6 +303,9 @@ def _cmd_export(a: argparse.Namespace) -> int:
             print(store.export_csv(a.csv))
         if a.parquet:
             print(store.export_parquet(a.parquet))
+        for name, root in dirs.items():
+            for path in EXPORT_FORMATS[name](store, root):
+                print(path)
     return 0
 
 

@@ -355,6 +355,18 @@ class ResultStore:
             raise ValueError(f"cannot write {path}: {exc.strerror or exc}") from None
         return path
 
+    def export_ioh(self, root: str | Path) -> list[Path]:
+        """IOHprofiler's format (IOHanalyzer, iohinspector) under ``root``; see :mod:`.export`."""
+        from .export import write_ioh
+
+        return write_ioh(self, root)
+
+    def export_coco(self, root: str | Path) -> list[Path]:
+        """COCO's format (cocopp) under ``root``; see :mod:`.export`."""
+        from .export import write_coco
+
+        return write_coco(self, root)
+
 
 def _output_file(path: str | Path) -> Path:
     """``path`` with its directory created; a ValueError naming it when that cannot be done."""
