@@ -18,6 +18,7 @@ evaluations to 1e-8 among those, and the median final precision; with --trace, e
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 import time
@@ -67,7 +68,7 @@ def run_ours(rec: Recorder, dim: int, budget: int, seed: int, method: str) -> li
     return []
 
 
-def run_pycma(rec: Recorder, dim: int, budget: int, seed: int) -> list[str]:
+def run_pycma(rec: Recorder, dim: int, budget: int, seed: int, extra: dict) -> list[str]:
     import cma
 
     rng = np.random.default_rng(10_000 + seed)
@@ -76,7 +77,7 @@ def run_pycma(rec: Recorder, dim: int, budget: int, seed: int) -> list[str]:
     k, stops = 0, []
     while rec.nfev < budget:
         opts = {"bounds": [list(lb), list(ub)], "popsize": lam * 2**k, "seed": 1 + 1000 * seed + k,
-                "verbose": -9, "verb_log": 0, "verb_disp": 0}
+                "verbose": -9, "verb_log": 0, "verb_disp": 0, **extra}
         es = cma.CMAEvolutionStrategy(rng.uniform(lb, ub), 0.3 * 10.0, opts)
         start = rec.nfev
         while not es.stop() and rec.nfev < budget:
@@ -99,6 +100,8 @@ def main() -> None:
     ap.add_argument("--budget-multiplier", type=int, default=1000)
     ap.add_argument("--sides", default="ours,pycma")
     ap.add_argument("--method", default="CMAES", help="our method name (a registered CMAES variant)")
+    ap.add_argument("--pycma-options", default="{}",
+                    help='extra pycma options as JSON, e.g. \'{"CMA_rankmu": 0.8888}\' (a factor on its c_mu)')
     ap.add_argument("--trace", action="store_true", help="print each pycma run's restarts and stop reasons")
     a = ap.parse_args()
 
@@ -110,8 +113,9 @@ def main() -> None:
         funcs += list(range(int(lo), int(hi or lo) + 1))
     dims = [int(d) for d in a.dims.split(",")]
     sides = a.sides.split(",")
+    extra = json.loads(a.pycma_options)
     suite = cocoex.Suite("bbob", f"instances: 1-{a.runs}", f"dimensions:{','.join(map(str, dims))} instance_indices:1-{a.runs}")
-    print(f"# bbob, budget {a.budget_multiplier}*D, instances 1..{a.runs} (seed = instance); "
+    print(f"# bbob, budget {a.budget_multiplier}*D, instances 1..{a.runs} (seed = instance), pycma options {extra}; "
           f"load before: {loadavg()}")
     print("| f | D | side | targets reached | solved (1e-8) | median evals to 1e-8 | median final f - f* | time s |")
     print("|---|---|---|---|---|---|---|---|")
@@ -126,7 +130,7 @@ def main() -> None:
                     problem = suite.get_problem_by_function_dimension_instance(f, dim, inst)
                     rec = Recorder(problem, bbob_fstar(problem, f, dim, inst))
                     trace = (run_ours(rec, dim, budget, inst, a.method) if side == "ours"
-                             else run_pycma(rec, dim, budget, inst))
+                             else run_pycma(rec, dim, budget, inst, extra))
                     problem.free()
                     finals.append(rec.best)
                     frac.append(float(np.mean(rec.best < TARGETS)))
