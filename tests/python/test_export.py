@@ -154,3 +154,17 @@ def test_export_refuses_a_non_empty_directory_and_a_store_without_optima(store, 
     with ResultStore(path, readonly=True) as db:
         with pytest.raises(ValueError, match="known optimum"):
             write_ioh(db, tmp_path / "none")
+
+
+def test_runs_without_an_optimum_are_left_out_with_a_warning(store, tmp_path):
+    import shutil
+    import sqlite3
+
+    path = tmp_path / "part.sqlite"
+    shutil.copy(store, path)
+    with sqlite3.connect(path) as con:
+        con.execute("UPDATE runs SET optimum = NULL, error = NULL WHERE problem = 'cec2017:F5:2'")
+    with ResultStore(path, readonly=True) as db:
+        with pytest.warns(UserWarning, match="cec2017:F5:2"):
+            files = write_ioh(db, tmp_path / "ioh")
+    assert sorted(f.name for f in files) == sorted(["IOHprofiler_f1_cec2022_F1.json", "IOHprofiler_f3_cec2022_F3.json"] * 2)

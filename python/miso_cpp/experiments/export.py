@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import json
 import re
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -114,12 +115,15 @@ def _trajectory(nfev: np.ndarray, best: np.ndarray, optimum: float, total: int,
     return ev, pr
 
 
-def _groups(store: Any) -> tuple[Any, dict, dict, list[str]]:
+def _groups(store: Any) -> tuple[Any, dict, dict]:
     df, skipped = _runs_with_optimum(store)
+    if skipped:
+        warnings.warn(f"export leaves out the runs of problems without a known optimum f*: {', '.join(skipped)}",
+                      stacklevel=3)
     labels = _labels(df)
     df = df.assign(label=[labels[tuple(r)] for r in df[["algorithm", *_CONFIG_FIELDS]].itertuples(index=False)])
     fids = _function_ids(df)
-    return df, store.curves(df["id"]), fids, skipped
+    return df, store.curves(df["id"]), fids
 
 
 def check_dir(root: str | Path) -> Path:
@@ -147,7 +151,7 @@ def write_ioh(store: Any, root: str | Path) -> list[Path]:
     ``data_f<id>_<name>/IOHprofiler_f<id>_DIM<D>.dat`` per dimension (columns ``evaluations raw_y``,
     raw_y being the precision f - f* as ioh's logger writes it). Returns the JSON files written."""
     root = _open_dir(root)
-    df, curves, fids, _ = _groups(store)
+    df, curves, fids = _groups(store)
     version = _version()
     written: list[Path] = []
     for (label, suite, func), g in df.groupby(["label", "suite", "func"], sort=True):
@@ -201,7 +205,7 @@ def write_coco(store: Any, root: str | Path) -> list[Path]:
     The header names suite 'bbob', the testbed cocopp needs to read a single-objective file: its
     targets 1e2..1e-8 apply to any precision. Returns the .info files written."""
     root = _open_dir(root)
-    df, curves, fids, _ = _groups(store)
+    df, curves, fids = _groups(store)
     version = _version()
     written: list[Path] = []
     for (label, suite, func), g in df.groupby(["label", "suite", "func"], sort=True):
