@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AskTell', 'CecProblem', 'EngineeringProblem', 'Problem', 'callable_problem', 'cec2017', 'cec2017_available', 'cec2022', 'cec2022_available', 'check_bounds', 'classic_names', 'classic_problem', 'constraint_handling_names', 'engineering_problem_names', 'engineering_variants', 'make_engineering', 'methods', 'objective_value', 'objective_values', 'run', 'run_defaults']
+__all__: list[str] = ['AskTell', 'CecProblem', 'EngineeringProblem', 'Problem', 'callable_problem', 'cec2017', 'cec2017_available', 'cec2022', 'cec2022_available', 'cec_kernel', 'cec_kernel_builds', 'cec_kernels_available', 'check_bounds', 'classic_names', 'classic_problem', 'constraint_handling_names', 'engineering_problem_names', 'engineering_variants', 'make_engineering', 'methods', 'objective_value', 'objective_values', 'register_external', 'run', 'run_defaults', 'set_cec_kernel', 'unregister_external']
 class Problem:
     """
     A box-bounded problem implemented in C++ (or a wrapped callable).
@@ -191,6 +191,19 @@ def cec2022_available() -> list[tuple[int, int]]:
     """
     (func, dim) pairs with official CEC2022 data.
     """
+def cec_kernel() -> str:
+    """
+    The kernel CEC problems evaluate with: plain, generic, avx2 or avx512.
+    """
+def cec_kernel_builds() -> dict[str, dict[str, str]]:
+    """
+    For each vectorised kernel compiled into the module: the instruction set its code was compiled
+    for ('isa') and the source file that compiled it ('unit').
+    """
+def cec_kernels_available() -> list[str]:
+    """
+    The CEC kernels this CPU can run (plain and generic always).
+    """
 def check_bounds(lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
     """
     the library's bounds check (ValueError naming the first bad bound), with Python's number format
@@ -217,7 +230,7 @@ def make_engineering(name: str, variant: str = '') -> EngineeringProblem:
     """
 def methods() -> list:
     """
-    the registered methods with their parameters, tags and paper column
+    the registered methods (the built-in ones, then those registered at run time) with their parameters, tags and paper column
     """
 def objective_value(value: typing.Any) -> float:
     """
@@ -227,6 +240,10 @@ def objective_values(values: typing.Any, n: typing.SupportsInt | typing.Supports
     """
     n objective values as a float array of shape (n,), by the rule every batch objective obeys (an array-like of a real dtype, shape (n,), (n, 1) or (1, n))
     """
+def register_external(name: str, summary: str, params: list, start: typing.Any, tags: collections.abc.Sequence[str]) -> None:
+    """
+    register a Python ask/tell optimizer as a method (use miso_cpp.register_method)
+    """
 def run(method: str, problem: Problem, options: dict) -> dict:
     """
     run a registered method on a problem; returns a dict (see miso_cpp.minimize)
@@ -234,5 +251,13 @@ def run(method: str, problem: Problem, options: dict) -> dict:
 def run_defaults() -> dict:
     """
     the defaults of the run options (RunOptions{} in C++)
+    """
+def set_cec_kernel(kernel: str) -> None:
+    """
+    Chooses the CEC kernel (process-wide); ValueError if unknown or not on this CPU.
+    """
+def unregister_external(name: str) -> bool:
+    """
+    remove a method registered from Python; False when there is none of that name
     """
 __version__: str = '0.1.0'
