@@ -3,6 +3,8 @@
 #include <doctest/doctest.h>
 #include <miso/miso.hpp>
 
+#include <dirent.h>
+
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -10,6 +12,17 @@
 using namespace miso;
 
 namespace {
+
+/// Threads of this process (Linux: the entries of /proc/self/task); -1 where that is missing.
+long thread_count() {
+    DIR* d = opendir("/proc/self/task");
+    if (!d) return -1;
+    long n = 0;
+    while (const dirent* e = readdir(d))
+        if (e->d_name[0] != '.') ++n;
+    closedir(d);
+    return n;
+}
 
 /// Evaluates each asked point with the problem's own evaluate/constraints, as run() does.
 Result drive(AskTell& at, const Problem& p, std::vector<Index>* sizes = nullptr) {
@@ -173,12 +186,16 @@ TEST_CASE("ask/tell: stop, abandonment and exceptions of the algorithm") {
         at.stop();  // a second stop is harmless
     }
     SUBCASE("an abandoned run is joined by the destructor") {
+        const long before = thread_count();
+        REQUIRE(before > 0);
         for (int i = 0; i < 20; ++i) {
             AskTell at("SO", lo, hi, o);
             const Mat X = at.ask();
             at.tell(X, X.colwise().sum().transpose());
+            CHECK(!at.done());
+            CHECK(thread_count() == before + 1);  // the run's worker, alive while the run is
         }
-        CHECK(true);
+        CHECK(thread_count() == before);  // every worker has ended
     }
     SUBCASE("the user callback's exception surfaces from tell") {
         RunOptions oc = o;

@@ -73,11 +73,13 @@ TEST_CASE("contract: determinism, budget, bounds, improvement, stopval") {
             CHECK(a.history.nfev == b.history.nfev);
             CHECK(a.seed == 12345u);
         }
-        SUBCASE("another seed, another result") {
-            if (!make_optimizer(name)->randomized()) return;  // the seed cannot change its run
+        SUBCASE("another seed, another result (the same one for a method that draws no random numbers)") {
             o.seed = 999;
             auto c = make_optimizer(name)->run(p, o);
-            CHECK(c.x != a.x);
+            if (make_optimizer(name)->randomized())
+                CHECK(c.x != a.x);
+            else
+                CHECK(c.x == a.x);
         }
         SUBCASE("points inside the bounds, nfev counted, best-so-far monotone") {
             CHECK_FALSE(p.outside);
@@ -314,10 +316,10 @@ TEST_CASE("contract: max_evals below the initial population is refused, with or 
                 o.pop_size = 20;
                 o.max_iter = max_iter;
                 o.max_evals = budget;
-                CHECK(opt->min_evals(20) >= 20);
+                CHECK(opt->min_evals(20, 3) >= 20);
                 CHECK_THROWS_WITH_AS(opt->run(p, o),
                                      doctest::Contains(("max_evals " + std::to_string(budget) + " is smaller than the " +
-                                                        std::to_string(opt->min_evals(20)) + " evaluations")
+                                                        std::to_string(opt->min_evals(20, 3)) + " evaluations")
                                                            .c_str()),
                                      std::invalid_argument);
                 CHECK(p.calls == 0);
@@ -327,7 +329,7 @@ TEST_CASE("contract: max_evals below the initial population is refused, with or 
         RunOptions o;
         o.pop_size = 20;
         o.max_iter = 0;
-        o.max_evals = opt->min_evals(20);
+        o.max_evals = opt->min_evals(20, 3);
         const auto r = opt->run(p, o);
         CHECK(r.nfev == o.max_evals);
     }

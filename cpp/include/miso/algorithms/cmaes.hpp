@@ -147,6 +147,23 @@ public:
     // One iteration = one block of pop_size evaluations; the initialisation is one block too.
     Index initial_evals(Index n) const override { return n; }
     Index evals_per_iteration(Index n) const override { return n; }
+    /// The first block of pop_size evaluations, and at least the first generation (lambda0): a
+    /// budget below lambda0 ends before the first update, a random sample around the start.
+    InitialPopulation initial_population(Index n, Index dim) const override {
+        const Index lambda0 = first_lambda(n, dim);
+        if (lambda0 > n)
+            return {lambda0, "its first generation, lambda0 = 4 + floor(3 ln D) = " + std::to_string(lambda0) +
+                                 " at D = " + std::to_string(dim) + ", more than pop_size " + std::to_string(n)};
+        return {n, "pop_size " + std::to_string(n) + ", its first block of evaluations"};
+    }
+
+    /// The first lambda of a run with pop_size n in dimension D (popsize_rule).
+    Index first_lambda(Index n, Index D) const {
+        return m_p.popsize_rule == Params::PopsizeRule::reference ? reference_lambda(D) : n;
+    }
+    /// 8-byte values CMA-ES keeps per sample of a generation (Z, Y, the genotypes, the phenotypes,
+    /// the selected Y, weights, fitness, ranks): the sizing rule's per-member memory.
+    static double doubles_per_sample(Index D) { return 5.0 * static_cast<double>(D) + 6.0; }
 
     /// The reference first population size for dimension D (Eq. 48).
     static Index reference_lambda(Index D) {
@@ -227,6 +244,14 @@ public:
     }
 
 protected:
+    void check_sizes(const Context& ctx) const override {
+        detail::sized("CMAES's covariance matrix and eigenvectors (2 D x D)", "the dimension", ctx.D, 0,
+                      2.0 * static_cast<double>(ctx.D));
+        detail::sized("CMAES's first generation (lambda0)",
+                      m_p.popsize_rule == Params::PopsizeRule::reference ? "the dimension" : "pop_size",
+                      first_lambda(ctx.N, ctx.D), 0, doubles_per_sample(ctx.D));
+    }
+
     void initialize(Context& ctx) override {
         const Index D = ctx.D;
         m_scale = ctx.ub - ctx.lb;
@@ -436,8 +461,22 @@ private:
             throw detail::StopRun{f_crit ? Status::ftol_reached : Status::xtol_reached,
                                   "CMA-ES termination criterion " + why};
         }
-        const double next = std::ceil(static_cast<double>(lambda) * m_p.incpopsize - 1e-9);
-        start_run(ctx, std::max<Index>(lambda, static_cast<Index>(std::min(next, 1e9))), nullptr);
+        start_run(ctx, std::max(lambda, restart_lambda(ctx, lambda)), nullptr);
+    }
+
+    /// IPOP's next lambda, ceil(lambda * incpopsize), through the sizing rule. A generation larger
+    /// than the evaluations left never completes and only its first `left` samples are evaluated;
+    /// the first generation of a run samples column by column with C = I, so left + 1 samples give
+    /// the same points: the cap changes no run. The growth also stops at the largest lambda within
+    /// the memory limit (deterministic; reached only by runs whose budget could use more).
+    Index restart_lambda(const Context& ctx, Index lambda) const {
+        const double grown = std::ceil(static_cast<double>(lambda) * m_p.incpopsize - 1e-9);
+        const Index left = std::max<Index>(0, ctx.usable_evals - ctx.ev.nfev());
+        const double per_sample = doubles_per_sample(ctx.D);
+        const auto fits = static_cast<Index>(detail::kMaxSizedBytes / (8.0 * per_sample));
+        return detail::sized("CMAES's IPOP restart population", "incpopsize",
+                             static_cast<Index>(std::min(grown, 1e12)), std::max<Index>(1, std::min(left + 1, fits)),
+                             per_sample);
     }
 
     std::string stop_reason(Index D, const std::vector<double>& fs) {

@@ -103,6 +103,13 @@ public:
     /// As LSHADE: N_init depends on D, so 0 under the reference size; N_min per generation.
     Index initial_evals(Index n) const override { return m_p.init_pop == Params::InitPop::pop_size ? n : 0; }
     Index evals_per_iteration(Index) const override { return static_cast<Index>(m_p.N_min); }
+    InitialPopulation initial_population(Index n, Index dim) const override {
+        if (m_p.init_pop == Params::InitPop::pop_size)
+            return {n, "N_init = pop_size " + std::to_string(n) + " under init_pop = pop_size"};
+        return {reference_size(m_p.r_Ninit, dim, static_cast<Index>(m_p.N_min)),
+                "N_init = round(r_Ninit * ln(D) * sqrt(D)) with r_Ninit = " + detail::fmt_double(m_p.r_Ninit) +
+                    ", D = " + std::to_string(dim)};
+    }
 
     /// N_init = round(r ln(D) sqrt(D)) (at least N_min: it is 0 at D = 1).
     static Index reference_size(double r, Index D, Index n_min) {
@@ -119,13 +126,14 @@ public:
     const detail::shade::Memory& memory() const { return m_mem; }
 
 protected:
+    void check_sizes(const Context& ctx) const override { plan(ctx); }
+
     void initialize(Context& ctx) override {
-        const auto n_min = static_cast<Index>(m_p.N_min);
-        m_n_init = m_p.init_pop == Params::InitPop::pop_size ? ctx.N : reference_size(m_p.r_Ninit, ctx.D, n_min);
-        const Index budget = ctx.ev.options().max_evals;
-        m_max_nfes = budget > 0 ? budget : detail::shade::budget_for_generations(m_n_init, n_min, ctx.T);
+        const auto sizes = plan(ctx);
+        m_n_init = sizes.n_init;
+        m_max_nfes = sizes.max_nfes;
         m_mem.reset(static_cast<Index>(m_p.memory_size), m_p.M_F_init, m_p.M_CR_init);
-        m_archive.reset(ctx.D, static_cast<Index>(std::round(static_cast<double>(m_n_init) * m_p.r_arc)));
+        m_archive.reset(ctx.D, sizes.archive_capacity);
         m_p_rate = m_p.p_max;
         m_p_num = std::max<Index>(2, static_cast<Index>(std::round(static_cast<double>(m_n_init) * m_p_rate)));
         detail::shade::initial_population(ctx.rng, ctx.lb, ctx.ub, ctx.init, m_n_init, m_X);
@@ -205,6 +213,14 @@ protected:
     }
 
 private:
+    detail::shade::Plan plan(const Context& ctx) const {
+        const auto n_min = static_cast<Index>(m_p.N_min);
+        const bool own = m_p.init_pop == Params::InitPop::pop_size;
+        return detail::shade::plan(name(), own ? "pop_size" : "r_Ninit",
+                                   own ? ctx.N : reference_size(m_p.r_Ninit, ctx.D, n_min), n_min, m_p.r_arc, ctx.D,
+                                   ctx.ev.options().max_evals, ctx.T);
+    }
+
     Index m_n_init = 0;
     Index m_max_nfes = 0;
     Index m_p_num = 2;

@@ -90,9 +90,14 @@ public:
         return m_p.init_pop == Params::InitPop::pop_size ? static_cast<Index>(m_p.N_min) : 2;
     }
     /// N_init depends on the dimension, which the schedule helpers do not see: 0 under the
-    /// reference size (a budget of at least pop_size but smaller than N_init ends the run during
-    /// initialisation).
+    /// reference size (initial_population gives the real N_init, which max_evals must cover).
     Index initial_evals(Index n) const override { return m_p.init_pop == Params::InitPop::pop_size ? n : 0; }
+    InitialPopulation initial_population(Index n, Index dim) const override {
+        if (m_p.init_pop == Params::InitPop::pop_size)
+            return {n, "N_init = pop_size " + std::to_string(n) + " under init_pop = pop_size"};
+        return {reference_size(dim), "N_init = round(r_Ninit * D) = round(" + detail::fmt_double(m_p.r_Ninit) + " * " +
+                                         std::to_string(dim) + ")"};
+    }
     /// The smallest generation (N_min), so a budget-derived iteration count never stops the run
     /// before the budget does.
     Index evals_per_iteration(Index) const override { return static_cast<Index>(m_p.N_min); }
@@ -106,14 +111,14 @@ public:
     const detail::shade::Memory& memory() const { return m_mem; }
 
 protected:
+    void check_sizes(const Context& ctx) const override { plan(ctx); }
+
     void initialize(Context& ctx) override {
-        const auto n_min = static_cast<Index>(m_p.N_min);
-        const auto reference = static_cast<Index>(std::round(m_p.r_Ninit * static_cast<double>(ctx.D)));
-        m_n_init = m_p.init_pop == Params::InitPop::pop_size ? ctx.N : std::max<Index>(n_min, reference);
-        const Index budget = ctx.ev.options().max_evals;
-        m_max_nfes = budget > 0 ? budget : detail::shade::budget_for_generations(m_n_init, n_min, ctx.T);
+        const auto sizes = plan(ctx);
+        m_n_init = sizes.n_init;
+        m_max_nfes = sizes.max_nfes;
         m_mem.reset(static_cast<Index>(m_p.memory_size), m_p.M_F_init, m_p.M_CR_init);
-        m_archive.reset(ctx.D, static_cast<Index>(std::round(static_cast<double>(m_n_init) * m_p.r_arc)));
+        m_archive.reset(ctx.D, sizes.archive_capacity);
         m_p_num = p_best_count(m_n_init);
         m_U.resize(ctx.D, m_n_init);
         m_fitU.assign(static_cast<std::size_t>(m_n_init), Fitness{});
@@ -179,6 +184,17 @@ protected:
     }
 
 private:
+    /// N_init = round(r_Ninit D) (at least N_min).
+    Index reference_size(Index D) const {
+        return std::max<Index>(static_cast<Index>(m_p.N_min),
+                               static_cast<Index>(std::round(m_p.r_Ninit * static_cast<double>(D))));
+    }
+    detail::shade::Plan plan(const Context& ctx) const {
+        const bool own = m_p.init_pop == Params::InitPop::pop_size;
+        return detail::shade::plan(name(), own ? "pop_size" : "r_Ninit", own ? ctx.N : reference_size(ctx.D),
+                                   static_cast<Index>(m_p.N_min), m_p.r_arc, ctx.D, ctx.ev.options().max_evals, ctx.T);
+    }
+
     /// p_num = round(p N), at least 2.
     Index p_best_count(Index n) const {
         return std::max<Index>(2, static_cast<Index>(std::round(static_cast<double>(n) * m_p.p_best_rate)));

@@ -33,6 +33,7 @@
 
 #include <nlopt.h>
 
+#include <atomic>
 #include <condition_variable>
 #include <exception>
 #include <functional>
@@ -115,6 +116,24 @@ inline double population_of(const NloptPopulationParams& p) { return p.populatio
 inline double population_of(const NloptNoParams&) { return 0.0; }
 inline double population_of(const NloptMlslParams& p) { return p.population; }
 
+/// What NLopt 2.7 evaluates before its method does anything but sample: the population it uses
+/// when none is set (crs.c, isres.c, esch.c, mlsl.c), or DIRECT-L's first 2 D + 1 points.
+/// `formula` gets how the docs write it.
+inline Index nlopt_default_population(nlopt_algorithm a, Index D, std::string* formula = nullptr) {
+    const char* f = "";
+    Index n = 0;
+    switch (a) {
+        case NLOPT_GN_CRS2_LM: f = "10 (D + 1)", n = 10 * (D + 1); break;
+        case NLOPT_GN_ISRES: f = "20 (D + 1)", n = 20 * (D + 1); break;
+        case NLOPT_GN_ESCH: f = "40", n = 40; break;
+        case NLOPT_G_MLSL_LDS: f = "4", n = 4; break;
+        case NLOPT_GN_DIRECT_L: f = "2 D + 1", n = 2 * D + 1; break;
+        default: break;
+    }
+    if (formula) *formula = f;
+    return n;
+}
+
 /// CPU seconds the calling thread has used (0 where POSIX thread clocks are missing).
 inline double thread_cpu_seconds() {
 #if defined(CLOCK_THREAD_CPUTIME_ID)
@@ -130,6 +149,9 @@ class NloptWorker {
 public:
     /// Evaluates one point NLopt asked for and returns the value NLopt minimises.
     using Evaluate = std::function<double(const Vec&)>;
+    /// Called on the waiting thread at least every kPollInterval (a pending interrupt, a forced
+    /// stop); what it throws ends the wait, then NLopt at its next point.
+    using Poll = std::function<void()>;
 
     /// The thread's CPU seconds are added to *cpu_sink when it has ended (in the destructor).
     NloptWorker(nlopt_algorithm algorithm, nlopt_algorithm local, unsigned population, const Vec& lower,
@@ -152,9 +174,9 @@ public:
     }
 
     /// Waits for NLopt's next point. False when NLopt has returned instead (then finished_code()).
-    bool next_point(Vec& x) {
+    bool next_point(Vec& x, const Poll& poll) {
         std::unique_lock<std::mutex> lock(m_mutex);
-        m_cv.wait(lock, [this] { return m_state == State::asked || m_state == State::finished; });
+        wait_polling(lock, poll, [this] { return m_state == State::asked || m_state == State::finished; });
         if (m_state == State::finished) return false;
         x = m_x;
         return true;
@@ -172,17 +194,24 @@ public:
     /// Returns how many it evaluated: fewer when NLopt returned on its own (then finished_code()).
     /// An exception thrown by `evaluate` (a stop of the run, an objective's error) ends NLopt and is
     /// rethrown here.
-    Index evaluate_on_worker(Index quota, const Evaluate& evaluate) {
+    Index evaluate_on_worker(Index quota, const Evaluate& evaluate, const Poll& poll) {
         std::unique_lock<std::mutex> lock(m_mutex);
-        m_cv.wait(lock, [this] { return m_state == State::asked || m_state == State::finished; });
+        wait_polling(lock, poll, [this] { return m_state == State::asked || m_state == State::finished; });
         if (m_state == State::finished) return 0;
         m_evaluate = &evaluate;
         m_quota = quota;
         m_state = State::granted;
         m_cv.notify_all();
-        m_cv.wait(lock, [this] {
-            return (m_state == State::asked && m_quota == 0) || m_state == State::finished;
-        });
+        try {
+            wait_polling(lock, poll, [this] {
+                return (m_state == State::asked && m_quota == 0) || m_state == State::finished;
+            });
+        } catch (...) {
+            // The worker may be evaluating with `evaluate`: it must not start another evaluation.
+            m_quota = 0;
+            m_abort = true;
+            throw;
+        }
         m_evaluate = nullptr;
         const Index done = quota - m_quota;
         m_quota = 0;
@@ -197,6 +226,22 @@ public:
 
 private:
     enum class State { running, asked, answered, granted, finished };
+
+    /// m_cv.wait(lock, done), calling poll (without the lock) every kPollInterval meanwhile:
+    /// NLopt's own steps between two points (a sort of a large population) can take longer.
+    template <class Done>
+    void wait_polling(std::unique_lock<std::mutex>& lock, const Poll& poll, Done done) {
+        while (!m_cv.wait_for(lock, kPollInterval, done)) {
+            lock.unlock();
+            try {
+                poll();
+            } catch (...) {
+                lock.lock();
+                throw;
+            }
+            lock.lock();
+        }
+    }
 
     /// On the worker, with the lock held and a grant left: evaluates m_x without the lock.
     static double evaluate_granted(NloptWorker* self, std::unique_lock<std::mutex>& lock) {
@@ -311,8 +356,24 @@ public:
     // An iteration is pop_size evaluations that NLopt asked for; nothing is evaluated before.
     Index initial_evals(Index) const override { return 0; }
     Index evals_per_iteration(Index n) const override { return n; }
+    /// NLopt's initial population (set or default; DIRECT-L's first sampling), or pop_size when larger.
+    typename Base::InitialPopulation initial_population(Index n, Index dim) const override {
+        const double set = detail::population_of(this->m_p);
+        std::string formula;
+        const Index def = detail::nlopt_default_population(m_algorithm, dim, &formula);
+        const Index p = set > 0 ? static_cast<Index>(set) : def;
+        if (p <= n) return {n, "pop_size " + std::to_string(n)};
+        if (set > 0) return {p, "population " + std::to_string(p)};
+        if (m_algorithm == NLOPT_GN_DIRECT_L)
+            return {p, "DIRECT-L's first sampling, 2 D + 1 = " + std::to_string(p) + " points at D = " +
+                           std::to_string(dim)};
+        return {p, "NLopt's default population " + formula + " = " + std::to_string(p) + " at D = " +
+                       std::to_string(dim) + "; set population to change it"};
+    }
 
 protected:
+    void check_sizes(const Context& ctx) const override { population_for(ctx); }
+
     void initialize(Context& ctx) override {
         m_worker.reset();
         m_worker_cpu = 0.0;
@@ -330,6 +391,14 @@ protected:
         const double penalty = ctx.ev.options().penalty;
         // The scalar NLopt minimises: f, or f + penalty * v for a point Deb's rules leave infeasible.
         const auto minimised = [penalty](const Fitness& fit) { return fit.v > 0.0 ? fit.f + penalty * fit.v : fit.f; };
+        // While NLopt works between two points, a forced stop and the run's poll (a pending Ctrl-C)
+        // are still seen; the worker may be evaluating meanwhile, so only atomics are read here.
+        const std::atomic<bool>* force = ctx.ev.options().force_stop;
+        const detail::NloptWorker::Poll poll = [&ctx, force] {
+            if (force && force->load(std::memory_order_relaxed))
+                throw detail::StopRun{Status::forced_stop, "forced stop"};
+            if (ctx.poll && *ctx.poll) (*ctx.poll)();
+        };
         try {
             if (ctx.ev.problem().thread_safe()) {
                 const detail::NloptWorker::Evaluate evaluate = [&](const Vec& x) {
@@ -342,7 +411,7 @@ protected:
                         fresh = true;
                     }
                     const Index granted = ctx.N - k;
-                    const Index done = m_worker->evaluate_on_worker(granted, evaluate);
+                    const Index done = m_worker->evaluate_on_worker(granted, evaluate, poll);
                     if (done == 0 && fresh) throw_returned_without_a_point();
                     fresh = false;
                     if (done < granted) m_worker.reset();  // NLopt returned on its own: restart
@@ -351,9 +420,9 @@ protected:
                 for (; k < ctx.N; ++k) {
                     if (!m_worker) start(ctx);
                     Vec x;
-                    if (!m_worker->next_point(x)) {  // NLopt returned on its own: restart
+                    if (!m_worker->next_point(x, poll)) {  // NLopt returned on its own: restart
                         start(ctx);
-                        if (!m_worker->next_point(x)) throw_returned_without_a_point();
+                        if (!m_worker->next_point(x, poll)) throw_returned_without_a_point();
                     }
                     m_worker->answer(minimised(evaluate_into(ctx, k, x)));
                 }
@@ -371,6 +440,22 @@ protected:
     }
 
 private:
+    /// The population handed to NLopt, through the sizing rule: capped at the evaluations the run
+    /// can make (NLopt's CRS2, ISRES, ESCH and MLSL draw and evaluate their first population point
+    /// by point, so the evaluated points are those of the larger population; CRS2 needs D + 1) and
+    /// 3 (D + 1) doubles per member checked against the memory limit. 0 = NLopt's own default.
+    unsigned population_for(const Context& ctx) const {
+        if (m_algorithm == NLOPT_GN_DIRECT_L) return 0;
+        const double set = detail::population_of(this->m_p);
+        const Index def = detail::nlopt_default_population(m_algorithm, ctx.D);
+        const Index requested = set > 0 ? static_cast<Index>(set) : def;
+        Index usable = ctx.usable_evals;
+        if (m_algorithm == NLOPT_GN_CRS2_LM && usable > 0) usable = std::max(usable, ctx.D + 1);
+        const Index p = detail::sized(name() + "'s population", "population", requested, usable,
+                                      3.0 * static_cast<double>(ctx.D + 1));
+        return set <= 0 && p == def ? 0u : static_cast<unsigned>(p);
+    }
+
     [[noreturn]] void throw_returned_without_a_point() const {
         throw std::runtime_error(name() + ": NLopt returned " +
                                  nlopt_result_to_string(m_worker->finished_code()) +
@@ -393,7 +478,7 @@ private:
             ctx.rng.uniform_in_box(x0, ctx.lb, ctx.ub);
         m_started = true;
         const auto seed = static_cast<unsigned long>(ctx.rng.bits());
-        const auto population = static_cast<unsigned>(detail::population_of(this->m_p));
+        const unsigned population = population_for(ctx);
         m_worker = std::make_unique<detail::NloptWorker>(m_algorithm, detail::local_method_of(this->m_p), population,
                                                          ctx.lb, ctx.ub, std::move(x0), seed, &m_worker_cpu);
     }

@@ -22,6 +22,29 @@
 
 namespace miso {
 
+namespace detail {
+
+// The checks of the run options that are single numbers, written once: EvaluatorOptions,
+// RunOptions (check_run_options) and miso::opt's setters all call these.
+
+/// NaN compares false with everything, so as a threshold or limit it would silently mean "never".
+inline void check_not_nan(const char* option, double v) {
+    if (std::isnan(v)) throw std::invalid_argument(std::string(option) + " must not be NaN");
+}
+inline void check_penalty(double v) {
+    if (!(v >= 0.0) || !std::isfinite(v))
+        throw std::invalid_argument("penalty must be finite and >= 0, got " + fmt_double(v));
+}
+inline void check_penalty_power(double v) {
+    if (!(v > 0.0) || !std::isfinite(v))
+        throw std::invalid_argument("penalty_power must be finite and > 0, got " + fmt_double(v));
+}
+inline void check_polish_fraction(double v) {
+    if (!(v > 0.0 && v < 1.0)) throw std::invalid_argument("polish_fraction must be in (0, 1), got " + fmt_double(v));
+}
+
+}  // namespace detail
+
 struct EvaluatorOptions {
     /// Strict budget: no evaluation beyond it (0 = unlimited).
     Index max_evals = 0;
@@ -42,13 +65,10 @@ struct EvaluatorOptions {
 
     void check() const {
         if (max_evals < 0) throw std::invalid_argument("max_evals must be >= 0, got " + std::to_string(max_evals));
-        if (std::isnan(stopval)) throw std::invalid_argument("stopval must not be NaN");
-        if (std::isnan(max_time)) throw std::invalid_argument("max_time must not be NaN");
-        if (!(penalty >= 0.0) || !std::isfinite(penalty))
-            throw std::invalid_argument("penalty must be finite and >= 0, got " + detail::fmt_double(penalty));
-        if (!(penalty_power > 0.0) || !std::isfinite(penalty_power))
-            throw std::invalid_argument("penalty_power must be finite and > 0, got " +
-                                        detail::fmt_double(penalty_power));
+        detail::check_not_nan("stopval", stopval);
+        detail::check_not_nan("max_time", max_time);
+        detail::check_penalty(penalty);
+        detail::check_penalty_power(penalty_power);
         if (!(feasibility_tol >= 0.0))
             throw std::invalid_argument("feasibility_tol must be >= 0, got " + detail::fmt_double(feasibility_tol));
     }

@@ -104,6 +104,13 @@ struct Context {
     /// True when only the budget ends the run (max_iter = 0): iterations go on past the
     /// estimated T with t held at T, so t == T is then not the last iteration.
     bool open_ended = false;
+    /// The most evaluations this run's population phase can make: its strict budget, or the
+    /// schedule's initial_evals + T * evals_per_iteration when only max_iter bounds it (the
+    /// smaller of the two when both do). The sizing rule caps sizes to it (detail::sized).
+    Index usable_evals = 0;
+    /// RunOptions::poll (may be empty), for an algorithm that waits on a thread of its own: it calls
+    /// it while waiting, so a pending interrupt is seen within kPollInterval.
+    const std::function<void()>* poll = nullptr;
 
     /// This iteration is the run's last one by the schedule. Reference codes that do something
     /// special in their final iteration (an unevaluated last move, a final re-evaluation) test
@@ -143,10 +150,20 @@ public:
     /// evaluation budget into an iteration schedule (max_iter = 0) and for the polish share.
     virtual Index initial_evals(Index n) const { return n; }
     virtual Index evals_per_iteration(Index n) const { return n; }
-    /// Smallest max_evals a run accepts: the evaluations of the initial population, without
-    /// which no algorithm has done anything but random sampling (the same rule for every method,
-    /// with or without max_iter).
-    virtual Index min_evals(Index n) const { return std::max(n, initial_evals(n)); }
+    /// The initial population of a run with pop_size n in dimension dim: the evaluations it costs
+    /// before the method has done anything but random sampling, and where that number comes from
+    /// (the refusal of a smaller budget names it).
+    struct InitialPopulation {
+        Index size;
+        std::string source;
+    };
+    virtual InitialPopulation initial_population(Index n, Index dim) const {
+        (void)dim;
+        return {std::max(n, initial_evals(n)), "pop_size " + std::to_string(n)};
+    }
+    /// Smallest max_evals a run accepts: the evaluations of the initial population (the same rule
+    /// for every method, with or without max_iter).
+    Index min_evals(Index n, Index dim) const { return initial_population(n, dim).size; }
 
     /// Runs the algorithm on the problem. Throws std::invalid_argument for bad options;
     /// an exception thrown by the objective propagates after the run has stopped.
@@ -166,6 +183,9 @@ public:
 
 protected:
     virtual void check_params() const {}
+    /// Checks, before any evaluation, the sizes the algorithm will allocate for this run, with the
+    /// sizing rule (detail::sized) it allocates them with.
+    virtual void check_sizes(const Context& ctx) const { (void)ctx; }
     virtual void initialize(Context& ctx) = 0;
     virtual void iterate(Context& ctx) = 0;
     /// Ends every thread the algorithm started for this run and returns the CPU seconds they used
@@ -215,6 +235,31 @@ private:
 
 namespace detail {
 
+/// The memory a run may allocate for one size its options set (a population, an archive, the
+/// samples of a generation): 800 MB, the largest population matrix (kMaxPopulationEntries doubles).
+inline constexpr double kMaxSizedBytes = 8e8;
+
+/// The sizing rule every population, archive and restart size goes through
+/// (docs/architecture.md, "Budgets and stopping"):
+///  - a size the budget can never use is capped to what it can use: `requested` members of which
+///    at most `usable` (> 0) can ever be evaluated or stored become `usable` (0 = no cap). Callers
+///    pass as `usable` a count at which the run's evaluated points are the same as with the
+///    requested size, so a run whose size fits keeps its bits and a capped run its points;
+///  - the memory of the (capped) size, `doubles_per_member` 8-byte values per member, is checked
+///    against kMaxSizedBytes: beyond it, std::invalid_argument naming `option` (`what` says what
+///    the size is), thrown before the allocation.
+inline Index sized(const std::string& what, const std::string& option, Index requested, Index usable,
+                   double doubles_per_member) {
+    const Index n = usable > 0 ? std::min(requested, usable) : requested;
+    const double bytes = 8.0 * doubles_per_member * static_cast<double>(n);
+    if (bytes > kMaxSizedBytes)
+        throw std::invalid_argument(what + " of " + std::to_string(n) + " members needs about " +
+                                    fmt_double(std::ceil(bytes / 1e6)) + " MB, more than the " +
+                                    fmt_double(kMaxSizedBytes / 1e6) + " MB a run allocates for one size; lower " +
+                                    option);
+    return n;
+}
+
 /// Upper limits of the counts a run accepts: beyond them the products the run loop forms (the
 /// nominal budget N(T + 1), a D x N population) would overflow or could not be allocated.
 inline constexpr Index kMaxPopSize = 1000000;
@@ -248,16 +293,18 @@ inline void check_run_options(const Problem& problem, const RunOptions& o, const
                                     std::to_string(o.max_evals));
     if (o.max_iter == 0 && o.max_evals == 0)
         throw std::invalid_argument("no stopping rule: set max_iter or max_evals");
-    if (o.max_evals > 0 && o.max_evals < opt.min_evals(o.pop_size))
-        throw std::invalid_argument("max_evals " + std::to_string(o.max_evals) + " is smaller than the " +
-                                    std::to_string(opt.min_evals(o.pop_size)) + " evaluations of " + opt.name() +
-                                    "'s initial population (pop_size " + std::to_string(o.pop_size) +
-                                    "): the budget must cover at least that");
-    if (std::isnan(o.stopval)) throw std::invalid_argument("stopval must not be NaN");
+    if (o.max_evals > 0) {
+        const auto init = opt.initial_population(o.pop_size, problem.dim());
+        if (o.max_evals < init.size)
+            throw std::invalid_argument("max_evals " + std::to_string(o.max_evals) + " is smaller than the " +
+                                        std::to_string(init.size) + " evaluations of " + opt.name() +
+                                        "'s initial population (" + init.source +
+                                        "): the budget must cover at least that");
+    }
+    check_not_nan("stopval", o.stopval);
     if (!(o.max_time >= 0.0))
         throw std::invalid_argument("max_time must be >= 0 seconds (0 = no limit), got " + fmt_double(o.max_time));
-    if (!(o.polish_fraction > 0.0 && o.polish_fraction < 1.0))
-        throw std::invalid_argument("polish_fraction must be in (0, 1), got " + fmt_double(o.polish_fraction));
+    check_polish_fraction(o.polish_fraction);
     if (o.polish) polish_plan(o.polish_method, problem.dim(), problem.n_ineq() > 0);  // a bad name fails now
     if (o.init.cols() > 0) {
         if (o.init.rows() != problem.dim())
@@ -309,6 +356,13 @@ inline void Optimizer::run_into(const Problem& problem, const RunOptions& o, Res
     Rng rng(o.seed);
     Context ctx{ev, rng, N, problem.dim(), T, 0, ev.lower(), ev.upper(), o.init};
     ctx.open_ended = o.max_iter == 0;
+    {
+        const Index nominal = ctx.open_ended ? 0 : init_cost + T * per_iter;
+        const Index budget = eo.max_evals;
+        ctx.usable_evals = budget > 0 && nominal > 0 ? std::min(budget, nominal) : std::max(budget, nominal);
+    }
+    if (o.poll) ctx.poll = &o.poll;
+    check_sizes(ctx);
 
     r = Result{};
     r.algorithm = name();

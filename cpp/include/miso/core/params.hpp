@@ -40,6 +40,22 @@ inline std::string lower_case(std::string s) {
     return s;
 }
 
+/// The values set_param accepts for a spec: finite values in [min_value, max_value] (integers
+/// for an integer or choice parameter). Non-finite values are refused even where a bound is
+/// infinite: no constant of an algorithm is meaningful at +-inf, so an infinite bound is open.
+inline bool accepts(const ParamSpec& s, double value) {
+    return std::isfinite(value) && value >= s.min_value && value <= s.max_value &&
+           (!s.integer || value == std::floor(value));
+}
+
+/// How the refusal of set_param writes the accepted values: exactly the set accepts() tests
+/// (an infinite bound is written open, "[0, inf)").
+inline std::string range_text(const ParamSpec& s) {
+    if (!s.choices.empty()) return "a choice index 0.." + std::to_string(s.choices.size() - 1);
+    return (std::isfinite(s.min_value) ? "[" : "(") + fmt_double(s.min_value) + ", " + fmt_double(s.max_value) +
+           (std::isfinite(s.max_value) ? "]" : ")") + (s.integer ? " (integer)" : "");
+}
+
 /// A ParamSpec bound to a member of a params struct P: a double, or a choice enum read and
 /// written as its index.
 template <class P>
@@ -108,17 +124,9 @@ public:
     void set(P& p, const std::string& name, double value, const std::string& algorithm) const {
         const auto& e = find(name, algorithm);
         const auto& s = e.spec;
-        // Non-finite values are refused even where the range is unbounded: no constant of an
-        // algorithm is meaningful at +-inf.
-        if (!std::isfinite(value) || value < s.min_value || value > s.max_value ||
-            (s.integer && value != std::floor(value))) {
-            std::string range = s.choices.empty()
-                                    ? "[" + fmt_double(s.min_value) + ", " + fmt_double(s.max_value) + "]" +
-                                          (s.integer ? " (integer)" : "")
-                                    : "a choice index 0.." + std::to_string(s.choices.size() - 1);
+        if (!accepts(s, value))
             throw std::invalid_argument("invalid value " + fmt_double(value) + " for parameter '" + name + "' of " +
-                                        algorithm + ": expected " + range);
-        }
+                                        algorithm + ": expected " + range_text(s));
         e.assign(p, value);
     }
 

@@ -95,6 +95,12 @@ inline void check_bounds(const Vec& lower, const Vec& upper, NumberFormat fmt = 
         if (lower[i] > upper[i])
             throw std::invalid_argument("lower bound " + std::to_string(i) + " (" + fmt(lower[i]) +
                                         ") > upper bound (" + fmt(upper[i]) + ")");
+        // Every method draws points as lower + u * (upper - lower), and NLopt refuses such a box
+        // (INVALID_ARGS): a range that overflows would give +inf and NaN coordinates.
+        if (!std::isfinite(upper[i] - lower[i]))
+            throw std::invalid_argument("bounds " + std::to_string(i) + " [" + fmt(lower[i]) + ", " + fmt(upper[i]) +
+                                        "]: the range upper - lower overflows to inf; use a box whose width is a "
+                                        "finite double");
     }
 }
 

@@ -145,28 +145,31 @@ public:
     void remove_equality_constraints() { remove_constraints(true); }
 
     // ---- stopping criteria
-    /// NaN is refused (std::invalid_argument): no value is <= NaN, so it could never stop a run.
+    // Every setter validates its value when it is set, as NLopt defines the value (a tolerance, a
+    // maxeval or a maxtime <= 0 means "off") and with the run options' own checks otherwise (a NaN
+    // limit is refused: no value compares with NaN, so it would silently never apply).
     void set_stopval(double v) {
-        if (std::isnan(v)) throw std::invalid_argument("stopval must not be NaN");
+        detail::check_not_nan("stopval", v);
         m_s.stopval = v;
         m_s.stopval_set = std::isfinite(v);
     }
     double get_stopval() const { return m_s.stopval; }
-    void set_ftol_rel(double v) { m_s.ftol_rel = v; }
+    void set_ftol_rel(double v) { m_s.ftol_rel = checked("ftol_rel", v); }
     double get_ftol_rel() const { return m_s.ftol_rel; }
-    void set_ftol_abs(double v) { m_s.ftol_abs = v; }
+    void set_ftol_abs(double v) { m_s.ftol_abs = checked("ftol_abs", v); }
     double get_ftol_abs() const { return m_s.ftol_abs; }
-    void set_xtol_rel(double v) { m_s.xtol_rel = v; }
+    void set_xtol_rel(double v) { m_s.xtol_rel = checked("xtol_rel", v); }
     double get_xtol_rel() const { return m_s.xtol_rel; }
-    void set_xtol_abs(double v) { m_s.xtol_abs.assign(get_dimension(), v); }
+    void set_xtol_abs(double v) { m_s.xtol_abs.assign(get_dimension(), checked("xtol_abs", v)); }
     void set_xtol_abs(const std::vector<double>& v) {
         if (v.size() != get_dimension()) throw std::invalid_argument("dimension mismatch");
+        for (double t : v) checked("xtol_abs", t);
         m_s.xtol_abs = v;
     }
     std::vector<double> get_xtol_abs() const { return m_s.xtol_abs; }
     void set_maxeval(int n) { m_s.maxeval = n; }
     int get_maxeval() const { return m_s.maxeval; }
-    void set_maxtime(double t) { m_s.maxtime = t; }
+    void set_maxtime(double t) { m_s.maxtime = checked("maxtime", t); }
     double get_maxtime() const { return m_s.maxtime; }
     /// Extension: number of iterations T (0 = derived from maxeval, or defaults::max_iter).
     void set_maxiter(int n) {
@@ -181,7 +184,15 @@ public:
     int get_force_stop() const { return m_force ? 1 : 0; }
 
     // ---- algorithm settings
-    void set_population(unsigned n) { m_s.population = n; }
+    /// 0 = the default population (defaults::pop_size); otherwise pop_size's own range for the method.
+    void set_population(unsigned n) {
+        if (n != 0 && (n < static_cast<unsigned>(alg().min_pop_size()) || n > detail::kMaxPopSize))
+            throw std::invalid_argument("population must be 0 (the default) or in [" +
+                                        std::to_string(alg().min_pop_size()) + ", " +
+                                        std::to_string(detail::kMaxPopSize) + "] for " + alg().name() + ", got " +
+                                        std::to_string(n));
+        m_s.population = n;
+    }
     unsigned get_population() const { return m_s.population; }
     /// Extension: the seed of this object's runs (NLopt has only the global nlopt::srand).
     void set_seed(std::uint64_t s) { m_s.seed = s; }
@@ -218,12 +229,17 @@ public:
             }
             m_s.constraint_handling = ConstraintHandling(names[static_cast<std::size_t>(v)]);
         } else if (n == "penalty") {
+            detail::check_penalty(v);
             m_s.penalty = v;
         } else if (n == "penalty_power") {
+            detail::check_penalty_power(v);
             m_s.penalty_power = v;
         } else if (n == "polish") {
+            if (v != 0.0 && v != 1.0)
+                throw std::invalid_argument("invalid value " + detail::fmt_double(v) + " for polish: expected 0 or 1");
             m_s.polish = v != 0;
         } else if (n == "polish_fraction") {
+            detail::check_polish_fraction(v);
             m_s.polish_fraction = v;
         } else {
             alg().set_param(n, v);
@@ -310,6 +326,11 @@ public:
     double last_optimum_value() const { return m_s.last_value; }
 
 private:
+    static double checked(const char* option, double v) {
+        detail::check_not_nan(option, v);
+        return v;
+    }
+
     struct Constraint {
         func f = nullptr;
         vfunc vf = nullptr;

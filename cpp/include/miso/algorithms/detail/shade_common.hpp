@@ -7,6 +7,7 @@
 // them); jSO's own rules are labelled (J1)-(J7) in docs/algorithms/jso.md.
 #pragma once
 
+#include "miso/core/optimizer.hpp"
 #include "miso/core/rng.hpp"
 #include "miso/core/types.hpp"
 
@@ -14,6 +15,7 @@
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace miso::detail::shade {
@@ -68,6 +70,32 @@ inline Index budget_for_generations(Index n_init, Index n_min, Index T) {
         else lo = mid;
     }
     return hi;
+}
+
+/// The sizes of a run of the L-SHADE family, planned once: check_sizes and initialize use the
+/// same plan, so what is refused before the run is what the run would allocate.
+struct Plan {
+    Index n_init = 0;            ///< N_init
+    Index max_nfes = 0;          ///< MAX_NFE of Eq. (10): the strict budget, or the nominal one of T generations
+    Index archive_capacity = 0;  ///< |A| at the start
+};
+
+/// The plan through the sizing rule (detail::sized): the population and its trials (2 D per
+/// member) are checked against the memory limit, naming `n_init_option`; the archive's capacity
+/// round(r_arc N_init) is capped at the max_nfes - N_init parents a run can ever replace (at least
+/// 2: an archive of capacity <= 1 stays empty), a cap no run can reach, so it changes no run.
+inline Plan plan(const std::string& method, const std::string& n_init_option, Index n_init, Index n_min,
+                 double r_arc, Index D, Index budget, Index T) {
+    Plan p;
+    p.n_init = detail::sized(method + "'s initial population (" + n_init_option + ")", n_init_option, n_init, 0,
+                             2.0 * static_cast<double>(D) + 2.0);
+    p.max_nfes = budget > 0 ? budget : budget_for_generations(p.n_init, n_min, T);
+    const auto capacity = std::max<Index>(0, static_cast<Index>(std::round(static_cast<double>(p.n_init) * r_arc)));
+    p.archive_capacity = capacity <= 1 ? capacity
+                                       : detail::sized(method + "'s archive (r_arc * N_init)", "r_arc", capacity,
+                                                       std::max<Index>(2, p.max_nfes - p.n_init),
+                                                       static_cast<double>(D));
+    return p;
 }
 
 /// What a successful trial improved on its parent: |Δf|, or |Δv| when the two differ in
