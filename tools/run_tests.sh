@@ -16,6 +16,17 @@ cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release -DMISO_BUILD_TESTS=ON
 cmake --build "$BUILD" -j "$JOBS"
 ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS"
 
+# The headers of L-SHADE, jSO, CMA-ES, the NLopt globals and ask/tell under AddressSanitizer and
+# UndefinedBehaviorSanitizer (CMakePresets.json's "asan" preset, build-asan/): a subset of the C++ tests,
+# built and run instrumented. MISO_ASAN_TESTS names the test targets (space-separated); "none" skips it.
+ASAN_TESTS=${MISO_ASAN_TESTS:-test_limits test_lshade test_jso test_ask_tell}
+if [ "$ASAN_TESTS" != "none" ]; then
+  cmake --preset asan -DMISO_BUILD_EXAMPLES=OFF >/dev/null
+  # shellcheck disable=SC2086  # one target per word
+  cmake --build --preset asan -j "$JOBS" --target $ASAN_TESTS
+  ctest --preset asan -j "$JOBS" -R "^($(echo $ASAN_TESTS | tr ' ' '|'))\$"
+fi
+
 # Run from a scratch directory so that the installed package, not the source tree, is imported.
 # The statistical cross-validations against pycma, minionpy and mealpy (marked slow) take longer
 # than the default run may: MISO_SLOW_TESTS=1 runs them too.

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import re
 import signal
 import threading
 from fractions import Fraction
@@ -463,14 +464,19 @@ def test_classic_problems_refuse_non_finite_shifts(shift):
 @pytest.mark.parametrize("method", METHODS)
 def test_max_evals_rule_for_every_method(method):
     """With max_evals = B and max_iter=None every method spends exactly B; a B below the initial
-    population is refused, with or without max_iter."""
-    for budget in (12, 13, 257, 1001):
+    population (pop_size, or the method's own initial population when larger) is refused, with or
+    without max_iter."""
+    with pytest.raises(ValueError, match=r"max_evals 1 is smaller than the (\d+) evaluations") as e:
+        miso_cpp.minimize(shifted_sphere, BOUNDS, method=method, pop_size=12, max_iter=None, max_evals=1)
+    need = int(re.search(r"smaller than the (\d+) evaluations", str(e.value)).group(1))
+    assert 12 <= need <= 257
+    for budget in sorted({need, need + 1, 257, 1001}):
         seen = []
         r = miso_cpp.minimize(lambda x: seen.append(1) or shifted_sphere(x), BOUNDS, method=method, seed=2,
                               pop_size=12, max_iter=None, max_evals=budget)
         assert r.nfev == len(seen) == budget and r.status == 5, (budget, r.nfev, r.message)
     for max_iter in (None, 10):
-        with pytest.raises(ValueError, match=r"max_evals 3 is smaller than the 12 evaluations of .*initial population"):
+        with pytest.raises(ValueError, match=rf"max_evals 3 is smaller than the {need} evaluations of .*initial population"):
             miso_cpp.minimize(shifted_sphere, BOUNDS, method=method, pop_size=12, max_iter=max_iter, max_evals=3)
 
 
