@@ -204,7 +204,7 @@ TEST_CASE("limits: the sizing rule caps what the budget cannot use and refuses m
             CHECK(refusal([&] { AskTell at(huge->clone(), AskTellProblem::like(wide), ow); }) == mm);
         }
     }
-    SUBCASE("L-SHADE and jSO: the archive is capped at the parents a budget can replace") {
+    SUBCASE("L-SHADE and jSO: the archive is capped at the budget, more than a run can fill") {
         for (const char* method : {"LSHADE", "jSO"}) {
             CAPTURE(method);
             auto opt = make_optimizer(method);
@@ -217,7 +217,7 @@ TEST_CASE("limits: the sizing rule caps what the budget cannot use and refuses m
             o.seed = 3;
             const Index n_init = opt->min_evals(10, 10);
             opt->run(p, o);
-            const Index cap = o.max_evals - n_init;
+            const Index cap = o.max_evals;  // uncapped: round(1000 N_init)
             if (auto* l = dynamic_cast<LSHADE*>(opt.get())) {
                 CHECK(l->initial_size() == n_init);
                 CHECK(l->archive_capacity() <= cap);
@@ -304,8 +304,9 @@ TEST_CASE("limits: every parameter table accepts exactly the range its refusal p
             CHECK(detail::accepts(s, s.default_value));
             const std::string range = detail::range_text(s);
             // The printed interval, read back: open at an infinite bound, closed otherwise.
-            const bool open_lo = range.front() == '(';
-            const bool open_hi = range.find(')') != std::string::npos && s.choices.empty();
+            const std::string interval = range.substr(0, range.find(" (integer)"));
+            const bool open_lo = interval.front() == '(';
+            const bool open_hi = interval.back() == ')';
             CHECK(open_lo == !std::isfinite(s.min_value));
             CHECK(open_hi == !std::isfinite(s.max_value));
             std::vector<double> probes = {s.min_value, s.max_value, std::nextafter(s.min_value, -inf),

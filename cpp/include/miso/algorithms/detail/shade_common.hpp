@@ -82,8 +82,10 @@ struct Plan {
 
 /// The plan through the sizing rule (detail::sized): the population and its trials (2 D per
 /// member) are checked against the memory limit, naming `n_init_option`; the archive's capacity
-/// round(r_arc N_init) is capped at the max_nfes - N_init parents a run can ever replace (at least
-/// 2: an archive of capacity <= 1 stays empty), a cap no run can reach, so it changes no run.
+/// round(r_arc N_init) is capped at max_nfes (at least 2: an archive of capacity <= 1 stays empty).
+/// A run replaces fewer parents than that: at most its evaluations after the first N_init, which
+/// are at most max_nfes - N_init under a budget and B_T - 1 under max_iter (whose T-th generation
+/// may pass B_T by up to N_init - 1). The archive never fills up to the cap, so it changes no run.
 inline Plan plan(const std::string& method, const std::string& n_init_option, Index n_init, Index n_min,
                  double r_arc, Index D, Index budget, Index T) {
     Plan p;
@@ -93,7 +95,7 @@ inline Plan plan(const std::string& method, const std::string& n_init_option, In
     const auto capacity = std::max<Index>(0, static_cast<Index>(std::round(static_cast<double>(p.n_init) * r_arc)));
     p.archive_capacity = capacity <= 1 ? capacity
                                        : detail::sized(method + "'s archive (r_arc * N_init)", "r_arc", capacity,
-                                                       std::max<Index>(2, p.max_nfes - p.n_init),
+                                                       std::max<Index>(2, p.max_nfes),
                                                        static_cast<double>(D));
     return p;
 }
