@@ -441,15 +441,17 @@ protected:
 
 private:
     /// The population handed to NLopt, through the sizing rule: capped at the evaluations the run
-    /// can make (NLopt's CRS2, ISRES, ESCH and MLSL draw and evaluate their first population point
-    /// by point, so the evaluated points are those of the larger population; CRS2 needs D + 1) and
-    /// 3 (D + 1) doubles per member checked against the memory limit. 0 = NLopt's own default.
+    /// can make (NLopt's CRS2, ISRES and ESCH draw and evaluate their first population point by
+    /// point, so the evaluated points are those of the larger population; CRS2 needs D + 1) and
+    /// 3 (D + 1) doubles per member checked against the memory limit. MLSL-LDS is not capped: its
+    /// Sobol' sequence starts after skipping `population` points, so a cap would change its points.
+    /// 0 = NLopt's own default.
     unsigned population_for(const Context& ctx) const {
         if (m_algorithm == NLOPT_GN_DIRECT_L) return 0;
         const double set = detail::population_of(this->m_p);
         const Index def = detail::nlopt_default_population(m_algorithm, ctx.D);
         const Index requested = set > 0 ? static_cast<Index>(set) : def;
-        Index usable = ctx.usable_evals;
+        Index usable = m_algorithm == NLOPT_G_MLSL_LDS ? 0 : ctx.usable_evals;
         if (m_algorithm == NLOPT_GN_CRS2_LM && usable > 0) usable = std::max(usable, ctx.D + 1);
         const Index p = detail::sized(name() + "'s population", "population", requested, usable,
                                       3.0 * static_cast<double>(ctx.D + 1));
