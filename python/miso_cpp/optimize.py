@@ -59,6 +59,12 @@ def _check_flag(label: str, value: Any) -> bool:
     return bool(value)
 
 
+def _range_text(lo: float, hi: float) -> str:
+    """A parameter's accepted values as the C++ refusal writes them (detail::range_text): finite values
+    only, so an infinite bound is open, "[0, inf)"."""
+    return f"{'[' if math.isfinite(lo) else '('}{_fmt(lo)}, {_fmt(hi)}{']' if math.isfinite(hi) else ')'}"
+
+
 def _check_param(method: str, spec: dict[str, Any], value: Any) -> Any:
     """An algorithm parameter checked against its spec (choices, range, integrality, finiteness)."""
     name = spec["name"]
@@ -75,13 +81,13 @@ def _check_param(method: str, spec: dict[str, Any], value: Any) -> Any:
     if _is_bool(value):
         if switch:  # a 0/1 switch such as use_levy
             return bool(value)
-        raise ValueError(f"{where} is a real number in [{_fmt(lo)}, {_fmt(hi)}], not a bool; got {value!r}")
+        raise ValueError(f"{where} is a real number in {_range_text(lo, hi)}, not a bool; got {value!r}")
     if not _is_real(value):
-        raise ValueError(f"{where} must be a real number in [{_fmt(lo)}, {_fmt(hi)}]"
+        raise ValueError(f"{where} must be a real number in {_range_text(lo, hi)}"
                          f"{' (integer)' if integer else ''}, got {value!r} of type {type(value).__name__}")
     x = float(value)
     if not math.isfinite(x) or x < lo or x > hi or (integer and x != math.floor(x)):
-        raise ValueError(f"invalid value {_fmt(x)} for {where}: expected [{_fmt(lo)}, {_fmt(hi)}]"
+        raise ValueError(f"invalid value {_fmt(x)} for {where}: expected {_range_text(lo, hi)}"
                          f"{' (integer)' if integer else ''}")
     return x
 
