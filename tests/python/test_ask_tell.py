@@ -69,6 +69,17 @@ def test_ask_tell_equals_minimize_unconstrained(method, case):
 def test_ask_tell_equals_minimize_constrained(method, case):
     p = miso_cpp.engineering("rolling_bearing")  # 10 constraints, an integer variable, its own tolerance
     kw = dict(pop_size=10, seed=99, constraint_handling="deb", **case)
+    if kw.get("max_evals"):
+        try:
+            direct = miso_cpp.minimize(p, method=method, **kw)
+        except ValueError as e:
+            # A budget below the method's real initial population (L-SHADE's 18 D, NLopt's own
+            # population): both entry points refuse it, with the same message.
+            assert "evaluations of" in str(e) and "initial population" in str(e)
+            with pytest.raises(ValueError) as told_error:
+                Optimizer(method, p, **kw)
+            assert str(told_error.value) == str(e)
+            return
     direct = miso_cpp.minimize(p, method=method, **kw)
     told, _ = drive(Optimizer(method, p, **kw), lambda x: p(x), p.constraints)
     assert_same(direct, told)
