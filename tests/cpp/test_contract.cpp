@@ -103,7 +103,8 @@ TEST_CASE("contract: determinism, budget, bounds, improvement, stopval") {
                 RunOptions ob = o;
                 ob.max_evals = budget;
                 CheckedSphere q(7);
-                if (budget < o.pop_size) {  // below the initial population: refused (see "max_evals rule")
+                if (budget < make_optimizer(name)->min_evals(o.pop_size, q.dim())) {
+                    // below the initial population: refused (see "max_evals rule")
                     CHECK_THROWS_AS(make_optimizer(name)->run(q, ob), std::invalid_argument);
                     CHECK(q.calls == 0);
                     continue;
@@ -273,7 +274,8 @@ TEST_CASE("contract: initial individuals are used and polish stays in the budget
 TEST_CASE("contract: max_evals rule: with max_iter = 0 a run spends exactly its budget") {
     for (const auto& name : all_names()) {
         CAPTURE(name);
-        for (Index budget : {Index(20), Index(21), Index(77), Index(997), Index(2000), Index(5003)}) {
+        const Index need = make_optimizer(name)->min_evals(20, 5);  // the method's real initial population
+        for (Index budget : {need, need + 1, need + 57, Index(997), Index(2000), Index(5003)}) {
             CAPTURE(budget);
             CheckedSphere p(5);
             RunOptions o;
