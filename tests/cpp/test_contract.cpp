@@ -73,11 +73,13 @@ TEST_CASE("contract: determinism, budget, bounds, improvement, stopval") {
             CHECK(a.history.nfev == b.history.nfev);
             CHECK(a.seed == 12345u);
         }
-        SUBCASE("another seed, another result") {
-            if (!make_optimizer(name)->randomized()) return;  // the seed cannot change its run
+        SUBCASE("another seed, another result (the same one for a method that draws no random numbers)") {
             o.seed = 999;
             auto c = make_optimizer(name)->run(p, o);
-            CHECK(c.x != a.x);
+            if (make_optimizer(name)->randomized())
+                CHECK(c.x != a.x);
+            else
+                CHECK(c.x == a.x);
         }
         SUBCASE("points inside the bounds, nfev counted, best-so-far monotone") {
             CHECK_FALSE(p.outside);
@@ -101,7 +103,8 @@ TEST_CASE("contract: determinism, budget, bounds, improvement, stopval") {
                 RunOptions ob = o;
                 ob.max_evals = budget;
                 CheckedSphere q(7);
-                if (budget < o.pop_size) {  // below the initial population: refused (see "max_evals rule")
+                if (budget < make_optimizer(name)->min_evals(o.pop_size, q.dim())) {
+                    // below the initial population: refused (see "max_evals rule")
                     CHECK_THROWS_AS(make_optimizer(name)->run(q, ob), std::invalid_argument);
                     CHECK(q.calls == 0);
                     continue;
@@ -271,7 +274,8 @@ TEST_CASE("contract: initial individuals are used and polish stays in the budget
 TEST_CASE("contract: max_evals rule: with max_iter = 0 a run spends exactly its budget") {
     for (const auto& name : all_names()) {
         CAPTURE(name);
-        for (Index budget : {Index(20), Index(21), Index(77), Index(997), Index(2000), Index(5003)}) {
+        const Index need = make_optimizer(name)->min_evals(20, 5);  // the method's real initial population
+        for (Index budget : {need, need + 1, need + 57, Index(997), Index(2000), Index(5003)}) {
             CAPTURE(budget);
             CheckedSphere p(5);
             RunOptions o;
@@ -314,10 +318,10 @@ TEST_CASE("contract: max_evals below the initial population is refused, with or 
                 o.pop_size = 20;
                 o.max_iter = max_iter;
                 o.max_evals = budget;
-                CHECK(opt->min_evals(20) >= 20);
+                CHECK(opt->min_evals(20, 3) >= 20);
                 CHECK_THROWS_WITH_AS(opt->run(p, o),
                                      doctest::Contains(("max_evals " + std::to_string(budget) + " is smaller than the " +
-                                                        std::to_string(opt->min_evals(20)) + " evaluations")
+                                                        std::to_string(opt->min_evals(20, 3)) + " evaluations")
                                                            .c_str()),
                                      std::invalid_argument);
                 CHECK(p.calls == 0);
@@ -327,7 +331,7 @@ TEST_CASE("contract: max_evals below the initial population is refused, with or 
         RunOptions o;
         o.pop_size = 20;
         o.max_iter = 0;
-        o.max_evals = opt->min_evals(20);
+        o.max_evals = opt->min_evals(20, 3);
         const auto r = opt->run(p, o);
         CHECK(r.nfev == o.max_evals);
     }
