@@ -71,8 +71,10 @@ class Optimizer:
         problem object's ``n_ineq``, else 0).
     constraints
         Instead of telling g: constraints in scipy's forms, as in :func:`miso_cpp.minimize`, which
-        :meth:`tell` evaluates at the told points (you tell f only). ``vectorized=True``: their
-        functions take a (D, S) array and return (M, S), as with ``minimize(vectorized=True)``.
+        :meth:`tell` evaluates at the told points (you tell f only).
+    vectorized
+        With ``constraints``: their functions take a (D, S) array and return (M, S), as with
+        ``minimize(vectorized=True)``.
     pop_size, max_iter, max_evals, seed, polish, options, init, x0, sigma0, stopval, max_time, constraint_handling, record_diagnostics, record_positions
         As in :func:`miso_cpp.minimize`, with the same validation and budget rule (``max_evals`` alone
         is the budget; neither: T = 500). With ``stopval`` or ``max_time`` a whole asked batch counts

@@ -220,6 +220,8 @@ def register_method(name: str, factory: Callable[..., Any], *, params: Mapping[s
     tags
         Extra tags for :func:`miso_cpp.methods` (every plugin has the tag ``"plugin"``).
 
+    Notes
+    -----
     Plugins registered by importing a module are registered again in the grid's worker processes
     (by the factory itself, which is sent to them, or by importing that module again).
     """
@@ -266,7 +268,13 @@ def _unregister(name: str) -> None:
 
 
 def unregister_method(name: str) -> None:
-    """Remove a method :func:`register_method` registered (ValueError for any other name)."""
+    """Remove a method :func:`register_method` registered.
+
+    Parameters
+    ----------
+    name
+        The plugin method's name (case-insensitive); any other name is a ValueError.
+    """
     with _lock:
         p = next((p for p in _plugins.values() if isinstance(name, str) and p.name.lower() == name.lower()), None)
         if p is None:

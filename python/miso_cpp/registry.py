@@ -39,6 +39,18 @@ def iteration_limit(max_iter: int | None, max_evals: int | None) -> int:
     ``max_evals`` is given (the budget alone ends the run, as in scipy and NLopt; methods with a
     schedule derive its horizon from the budget), else the paper's T = ``RUN_DEFAULTS["max_iter"]``.
     With both given, whichever ends first. miso::opt applies the same rule to ``set_maxeval``.
+
+    Parameters
+    ----------
+    max_iter
+        The iteration limit asked for, or None when not given.
+    max_evals
+        The evaluation budget asked for, or None (or 0) when not given.
+
+    Returns
+    -------
+    int
+        T for the run options (0: no iteration limit).
     """
     if max_iter is not None:
         return int(max_iter)

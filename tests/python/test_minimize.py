@@ -300,7 +300,7 @@ def test_non_numbers_from_a_point_objective_are_refused(value, named):
      (lambda S: None, "dtype object"), (lambda S: np.ones(S, dtype=complex), "dtype complex128")],
 )
 def test_non_numbers_from_a_vectorized_objective_are_refused(make, named):
-    with pytest.raises(ValueError, match=f"objective returned .*{named}"):
+    with pytest.raises(ValueError, match=f"objective .*returned .*{named}"):
         miso_cpp.minimize(lambda X: make(X.shape[1]), [(0, 1)] * 2, max_iter=2, seed=1, vectorized=True)
 
     class Batch:

@@ -294,10 +294,9 @@ def _draw(jobs: list[tuple[str, str, Callable[[Any], Any]]], store: Any, out: Pa
     import multiprocessing
     import os
 
-    from ..parallel import _worker_init
-    from .runner import _default_workers
+    from ..parallel import _worker_init, usable_cpus
 
-    n = min(workers or _default_workers(), len(jobs))
+    n = min(workers or usable_cpus(), len(jobs))
     path = getattr(store, "path", None)
     # Workers are forked so that they inherit the runs and the jobs (a spawned one would have to be sent
     # them, and import everything again); where fork is not available they are drawn here.
