@@ -309,7 +309,7 @@ def test_non_numbers_from_a_vectorized_objective_are_refused(make, named):
         def evaluate_batch(self, X):
             return make(X.shape[0])
 
-    with pytest.raises(ValueError, match=f"objective returned .*{named}"):
+    with pytest.raises(ValueError, match=f"objective .*returned .*{named}"):
         miso_cpp.minimize(Batch(), max_iter=2, seed=1)
 
 
