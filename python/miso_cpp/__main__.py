@@ -23,6 +23,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from .experiments.grid import BASE_SEED, PAPER_BUDGET
+from .experiments.plots import FORMATS as _PLOT_FORMATS
 from .experiments.reproduce import FIGURE_KINDS as _FIGURE_KINDS
 from .experiments.runner import EXECUTORS
 from .experiments.tables import TERMINAL_WIDTH as _TERMINAL_WIDTH
@@ -31,6 +32,7 @@ from .registry import REFERENCE, RUN_DEFAULTS
 __all__ = ["main", "build_parser"]
 
 _DEFAULT_DB = "results/runs.sqlite"
+_FIGURE_FORMATS = ",".join(_PLOT_FORMATS)
 #: Where ``report`` and ``plot`` look for a store when no --db is given: ``run``'s default and every
 #: store ``reproduce`` writes under results/.
 _DISCOVER_ROOT = Path(_DEFAULT_DB).parent
@@ -89,13 +91,14 @@ def build_parser() -> argparse.ArgumentParser:
                      help="split the printed tables into column blocks at most this wide (default %(default)s; "
                           "0: one table each, however wide; the files are always whole)")
 
-    pl = sub.add_parser("plot", help="the paper's figures from stored runs (PNG and PDF)")
+    pl = sub.add_parser("plot", help="the paper's figures from stored runs (PNG; PDF on request)")
     pl.add_argument("--db", default=None, help=_DISCOVER_HELP)
     pl.add_argument("--out", default=None, help="directory for the figures (default: figures/ beside the store)")
     pl.add_argument("--kind", default="all",
                     help=f"comma-separated: {', '.join(_FIGURE_KINDS)}, or all")
     pl.add_argument("--algorithms", default=None, help="restrict the comparison figures to these algorithms")
-    pl.add_argument("--format", default="png,pdf", help="comma-separated: png, pdf, svg (default %(default)s)")
+    pl.add_argument("--format", default=_FIGURE_FORMATS,
+                    help="figure formats, comma-separated: png, pdf, svg (default %(default)s; png,pdf for a paper)")
     pl.add_argument("--workers", type=int, default=None,
                     help="processes drawing the figures (default: one per core; 1: in this process)")
 
@@ -114,8 +117,8 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--iters", type=int, default=RUN_DEFAULTS["max_iter"], help="override T (default %(default)s)")
     rp.add_argument("--seed", type=int, default=BASE_SEED, help="base seed (default %(default)s)")
     rp.add_argument("--no-figures", action="store_true", help="tables only: draw no figures")
-    rp.add_argument("--format", default="png,pdf",
-                    help="figure formats, comma-separated: png, pdf, svg (default %(default)s)")
+    rp.add_argument("--format", default=_FIGURE_FORMATS,
+                    help="figure formats, comma-separated: png, pdf, svg (default %(default)s; png,pdf for a paper)")
     rp.add_argument("--paper", default=None,
                      help="directory of the paper's tables as CSV (default: the copy shipped with the package)")
     rp.add_argument("--sota", action="store_true",

@@ -79,50 +79,100 @@ def rank_colors(n: int) -> list[Any]:
     return list(TOP_RANK_COLORS[:n]) + greys
 
 
-def save(fig: Any, out_dir: str | Path, name: str, formats: Sequence[str] = ("png", "pdf")) -> list[Path]:
-    """Write ``fig`` as ``out_dir/name.{png,pdf}`` and close it."""
+#: The formats :func:`save` writes unless told otherwise (and ``plot``/``reproduce``'s ``--format``
+#: default): PNG is what the docs and a reader look at; PDF, for a paper, costs more to write than
+#: the PNG and is written on request (``--format png,pdf``).
+FORMATS = ("png",)
+
+#: The resolution of the PNG files (figures are created at it, so nothing is measured twice).
+SAVE_DPI = 130
+
+
+def save(fig: Any, out_dir: str | Path, name: str, formats: Sequence[str] = FORMATS) -> list[Path]:
+    """Write ``fig`` as ``out_dir/name.{format}`` for each format and close it.
+
+    The figures lay themselves out once, at a geometry computed from their panels (:func:`place`), so a
+    file is one drawing pass: no tight box measured, no layout repeated per format."""
     plt = _plt()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
     try:
-        bbox = tight_bbox(fig) if len(formats) > 1 else "tight"
         for f in formats:
             p = out_dir / f"{name}.{f}"
-            fig.savefig(p, dpi=SAVE_DPI, bbox_inches=bbox)
+            fig.savefig(p, dpi=SAVE_DPI)
             paths.append(p)
     finally:
         plt.close(fig)
     return paths
 
 
-#: The resolution of the PNG files.
-SAVE_DPI = 130
-
-
-def tight_bbox(fig: Any) -> Any:
-    """The box ``savefig(bbox_inches="tight")`` crops to (with its padding), measured once: savefig
-    measures it anew for every file, with a layout pass of the whole figure each time, and the figure is
-    the same in every format."""
-    import matplotlib
-
-    dpi = fig.get_dpi()
-    fig.set_dpi(SAVE_DPI)  # text is measured at the resolution it is saved at, as savefig does
-    try:
-        fig.draw_without_rendering()
-        return fig.get_tightbbox().padded(matplotlib.rcParams["savefig.pad_inches"])
-    finally:
-        fig.set_dpi(dpi)
+def place(fig: Any, rows: int, cols: int, *, left: float = 0.8, right: float = 0.2, top: float = 0.6,
+          bottom: float = 0.55, wgap: float = 0.8, hgap: float = 0.8) -> None:
+    """Lay out a ``rows`` x ``cols`` grid of panels with margins and gaps given in inches (room for the
+    tick labels, axis labels, titles and legends around the panels). One arithmetic step in place of
+    ``tight_layout`` and a tight bounding box, which measure every text of the figure, each of them
+    in a layout pass of their own."""
+    width, height = fig.get_size_inches()
+    panel_w = (width - left - right - wgap * (cols - 1)) / cols
+    panel_h = (height - top - bottom - hgap * (rows - 1)) / rows
+    if panel_w <= 0 or panel_h <= 0:
+        raise ValueError(f"a {width:.1f} x {height:.1f} in figure has no room for {rows} x {cols} panels")
+    fig.subplots_adjust(left=left / width, right=1 - right / width, bottom=bottom / height, top=1 - top / height,
+                        wspace=wgap / panel_w, hspace=hgap / panel_h)
 
 
 def _grid(n: int, width: float = 3.6, height: float = 2.9):
+    """``n`` panels, four to a row. Their titles are placed at ``y=1.0`` (the gaps leave room above
+    each panel): a title without a fixed place is moved clear of the axis, measured at every draw."""
     plt = _plt()
     cols = min(4, n)
     rows = math.ceil(n / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(width * cols, height * rows + 0.8), squeeze=False)
+    fig, axes = plt.subplots(rows, cols, figsize=(width * cols, height * rows + 0.8), squeeze=False, dpi=SAVE_DPI)
     for ax in axes.flat[n:]:
         ax.set_visible(False)
     return fig, list(axes.flat[:n])
+
+
+def _label_outer(axes: Sequence[Any], xlabel: str, ylabel: str | Sequence[str]) -> None:
+    """Axis labels on the outer panels of a :func:`_grid` (fewer texts to lay out, the same reading):
+    the x label on the lowest panel of each column, the y label on the first of each row. ``ylabel``
+    may be one per panel; when they differ, every panel gets its own."""
+    if not axes:
+        return
+    ylabels = [ylabel] * len(axes) if isinstance(ylabel, str) else list(ylabel)
+    cols = axes[0].get_subplotspec().get_gridspec().ncols
+    same = len(set(ylabels)) == 1
+    for i, ax in enumerate(axes):
+        if i + cols >= len(axes):
+            ax.set_xlabel(xlabel)
+        if i % cols == 0 or not same:
+            ax.set_ylabel(ylabels[i])
+
+
+def _log_ticks(axis: Any) -> None:
+    """At most six labelled decades on a log axis, minor ticks unlabelled (and only where each decade
+    has its label), labels as plain text ``10⁻⁸`` rather than mathtext: matplotlib's defaults lay out
+    a mathtext label per decade and a tick per minor step, most of the cost of a figure."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    axis.set_major_locator(LogLocator(base=10, numticks=6))
+    axis.set_minor_locator(LogLocator(base=10, subs="auto", numticks=6))
+    axis.set_major_formatter(FuncFormatter(_decade_label))
+    axis.set_minor_formatter(NullFormatter())
+
+
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def _decade_label(value: float, pos: Any = None) -> str:
+    """``10³``, ``10⁻⁸``: the power of ten ``value`` is, as plain text (empty between powers)."""
+    if not value > 0:
+        return ""
+    exponent = math.log10(value)
+    if abs(exponent - round(exponent)) > 1e-9:
+        return ""
+    return "10" + str(int(round(exponent))).translate(_SUPERSCRIPT)
 
 
 def _log_if_decades(ax: Any, values: np.ndarray) -> None:
@@ -130,6 +180,7 @@ def _log_if_decades(ax: Any, values: np.ndarray) -> None:
     v = v[np.isfinite(v)]
     if v.size and np.all(v > 0) and v.max() / v.min() > 100:
         ax.set_yscale("log")
+        _log_ticks(ax.yaxis)
 
 
 def _value_label(df: Any) -> tuple[str, str]:
@@ -140,10 +191,17 @@ def _value_label(df: Any) -> tuple[str, str]:
 
 
 def _legend(fig: Any, axes: Sequence[Any], ncol: int) -> None:
+    """The legend of a :func:`_grid` figure under its panels (the figure grows by its height), and the
+    figure's layout."""
+    ncol = max(1, ncol)
+    per_row = min(ncol, 8)
+    legend_h = 0.25 * math.ceil(ncol / per_row) + 0.1
+    width, height = fig.get_size_inches()
+    fig.set_size_inches(width, height + legend_h - 0.3)
     handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=min(ncol, 8), frameon=False,
-               bbox_to_anchor=(0.5, -0.01))
-    fig.tight_layout(rect=(0, 0.06 + 0.03 * (ncol > 8), 1, 0.97))
+    fig.legend(handles, labels, loc="lower center", ncol=per_row, frameon=False, bbox_to_anchor=(0.5, 0.0))
+    rows, cols = axes[0].get_subplotspec().get_gridspec().get_geometry()
+    place(fig, rows, cols, bottom=0.5 + legend_h)
 
 
 def _problems(df: Any, problems: Sequence[str] | None) -> list[str]:
@@ -164,6 +222,7 @@ def convergence(store: ResultStore, df: Any, problems: Sequence[str] | None = No
     colors = _colors(algs)
     curves = store.curves(sub["id"])
     fig, axes = _grid(len(keys))
+    ylabels = []
     for ax, k in zip(axes, keys):
         pk = sub[sub["problem"] == k]
         offset = pk["optimum"].iloc[0] if pk["optimum"].notna().all() else 0.0
@@ -186,10 +245,10 @@ def convergence(store: ResultStore, df: Any, problems: Sequence[str] | None = No
             ax.fill_between(t, q1[keep], q3[keep], color=colors[a], alpha=0.12, lw=0)
             allv.append(med)
         _log_if_decades(ax, np.concatenate(allv) if allv else np.array([]))
-        ax.set_title(k, fontsize=10)
-        ax.set_xlabel("iteration")
-        ax.set_ylabel("best f - F*" if offset else "best f")
+        ax.set_title(k, fontsize=10, y=1.0)
+        ylabels.append("best f - F*" if offset else "best f")
         ax.grid(alpha=0.3)
+    _label_outer(axes, "iteration", ylabels)
     fig.suptitle(title, fontsize=12)
     _legend(fig, axes, len(algs))
     return fig
@@ -281,10 +340,11 @@ def convergence_evaluations(store: ResultStore, df: Any, problems: Sequence[str]
             ax.fill_between(grid, np.maximum(q1, 1e-8), np.maximum(q3, 1e-8), color=colors[a], alpha=0.10, lw=0)
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_title(k, fontsize=10)
-        ax.set_xlabel("evaluations")
-        ax.set_ylabel("best f - F* (floored at 1e-8)")
+        _log_ticks(ax.xaxis)
+        _log_ticks(ax.yaxis)
+        ax.set_title(k, fontsize=10, y=1.0)
         ax.grid(alpha=0.3)
+    _label_outer(axes, "evaluations", "best f - F* (floored at 1e-8)")
     fig.suptitle(title, fontsize=12)
     _legend(fig, axes, len(algs))
     return fig
@@ -308,7 +368,7 @@ def ecdf_targets(store: ResultStore, df: Any, algorithms: Sequence[str] | None =
     curves = _error_curves(store, sub)
     dims = {problem_info(k).dim for k in sub["problem"]}
     dim = dims.pop() if len(dims) == 1 else 1
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    fig, ax = plt.subplots(figsize=(6.4, 4.4), dpi=SAVE_DPI)
     top = max(c[0][-1] for c in curves.values())
     # The axis starts at the first stored evaluation count (after the initial population): before it no
     # method has a value, and a stretch of zeros from 1 evaluation on would only be empty axis.
@@ -324,6 +384,7 @@ def ecdf_targets(store: ResultStore, df: Any, algorithms: Sequence[str] | None =
         frac = reached / (len(ids) * len(targets)) if ids else reached
         ax.step(grid / dim, frac, where="post", color=colors[a], lw=2.2 if a == REFERENCE else 1.3, label=a)
     ax.set_xscale("log")
+    _log_ticks(ax.xaxis)
     ax.set_xlim(grid[0] / dim, grid[-1] / dim)
     ax.set_ylim(0, 1)
     ax.set_xlabel("evaluations / D")
@@ -331,7 +392,7 @@ def ecdf_targets(store: ResultStore, df: Any, algorithms: Sequence[str] | None =
     ax.set_title(title, fontsize=11)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, ncol=2, frameon=False, loc="upper left")
-    fig.tight_layout()
+    place(fig, 1, 1, top=0.4)
     return fig
 
 
@@ -352,11 +413,14 @@ def boxplots(df: Any, problems: Sequence[str] | None = None, title: str = "Final
             patch.set_facecolor(colors[a])
             patch.set_alpha(0.6)
         _log_if_decades(ax, np.concatenate(data) if data else np.array([]))
-        ax.set_title(k, fontsize=10)
-        ax.set_ylabel(label)
+        ax.set_title(k, fontsize=10, y=1.0)
         ax.grid(alpha=0.3, axis="y")
+    _label_outer(axes, "", label)
     fig.suptitle(title, fontsize=12)
-    fig.tight_layout(rect=(0, 0, 1, 0.96))
+    # the algorithms' names, turned 60 degrees, under every panel
+    name_h = 0.09 * max((len(a) for a in algs_all), default=4) * 0.87 + 0.15
+    rows, cols = axes[0].get_subplotspec().get_gridspec().get_geometry()
+    place(fig, rows, cols, bottom=name_h + 0.1, hgap=name_h + 0.35)
     return fig
 
 
@@ -370,7 +434,8 @@ def friedman_bars(df: Any, title: str = "Ranks per function", ranking: dict[str,
     if not res:
         raise ValueError("no suite group with at least two algorithms to rank")
     groups = list(res)
-    fig, axes = plt.subplots(1, len(groups), figsize=(max(5.5, 0.55 * 12) * len(groups), 4.6), squeeze=False)
+    fig, axes = plt.subplots(1, len(groups), figsize=(max(5.5, 0.55 * 12) * len(groups) + 1.6, 4.6), squeeze=False,
+                             dpi=SAVE_DPI)
     for ax, g in zip(axes[0], groups):
         ranks = res[g]["per_function"]
         algs = _order(list(ranks.columns))
@@ -386,7 +451,9 @@ def friedman_bars(df: Any, title: str = "Ranks per function", ranking: dict[str,
         ax.tick_params(axis="x", rotation=60)
         ax.legend(fontsize=7, ncol=2, loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)
     fig.suptitle(title + " (ties share the lower rank)")
-    fig.tight_layout()
+    # the legend right of each panel; the algorithms' names, turned 60 degrees, under it
+    longest = max((len(a) for g in groups for a in res[g]["per_function"].columns), default=4)
+    place(fig, 1, len(groups), right=1.6, wgap=2.0, bottom=0.09 * longest * 0.87 + 0.35, top=0.7)
     return fig
 
 
@@ -428,7 +495,7 @@ def ranking_sankey(df: Any, groups: Sequence[str] | None = None,
     algs = _order(algs)
     colors = _colors(algs)
     n = len(algs)
-    fig = plt.figure(figsize=(max(9.0, 4.2 * len(names)), 11.5))
+    fig = plt.figure(figsize=(max(9.0, 4.2 * len(names)), 11.5), dpi=SAVE_DPI)
     gs = fig.add_gridspec(2, len(names), height_ratios=(1.0, 1.15), hspace=0.28, wspace=0.35)
     top = fig.add_subplot(gs[0, :])
     width = 0.12
@@ -522,8 +589,9 @@ def radar(df: Any, problems: Sequence[str] | None = None, title: str = "Friedman
         for a in algs:
             ranks[a].append(float(r.get(a, np.nan)))
     angles = np.linspace(0, 2 * np.pi, len(keys), endpoint=False)
-    fig = plt.figure(figsize=(7.5, 6.5))
+    fig = plt.figure(figsize=(9.0, 6.5), dpi=SAVE_DPI)
     ax = fig.add_subplot(111, polar=True)
+    place(fig, 1, 1, left=0.6, right=2.4, top=0.9, bottom=0.5)
     colors = _colors(algs)
     for a in algs:
         v = np.array(ranks[a] + ranks[a][:1])
@@ -561,10 +629,9 @@ def exploration(store: ResultStore, df: Any, algorithm: str = REFERENCE, problem
             length = min(len(data[i]) for i in ids)
             ax.plot(np.median([data[i][:length] for i in ids], axis=0), label=label, color=color, lw=1.5)
         ax.set_ylim(-2, 102)
-        ax.set_title(k, fontsize=10)
-        ax.set_xlabel("iteration")
-        ax.set_ylabel("%")
+        ax.set_title(k, fontsize=10, y=1.0)
         ax.grid(alpha=0.3)
+    _label_outer(axes, "iteration", "%")
     fig.suptitle(f"{algorithm}: exploration vs exploitation (Eqs. 27-28)")
     _legend(fig, axes, 2)
     return fig
@@ -592,10 +659,9 @@ def diversity(store: ResultStore, df: Any, algorithms: Sequence[str] = (BASELINE
             ax.plot(med, label=a, color=colors[a], lw=1.5)
             allv.append(med)
         _log_if_decades(ax, np.concatenate(allv) if allv else np.array([]))
-        ax.set_title(k, fontsize=10)
-        ax.set_xlabel("iteration")
-        ax.set_ylabel("diversity Div(t)")
+        ax.set_title(k, fontsize=10, y=1.0)
         ax.grid(alpha=0.3)
+    _label_outer(axes, "iteration", "diversity Div(t)")
     fig.suptitle("Population diversity (Eq. 29)")
     _legend(fig, axes, len(algorithms))
     return fig
@@ -610,7 +676,7 @@ def qualitative(problems: Sequence[Any], algorithm: str = REFERENCE, *, pop_size
     plt = _plt()
     if not problems:
         raise ValueError("qualitative() needs at least one 2-D problem")
-    fig, axes = plt.subplots(len(problems), 5, figsize=(17, 3.1 * len(problems)), squeeze=False)
+    fig, axes = plt.subplots(len(problems), 5, figsize=(17, 3.1 * len(problems) + 0.3), squeeze=False, dpi=SAVE_DPI)
     for row, prob in enumerate(problems):
         if prob.dim != 2:
             raise ValueError(f"qualitative panels need 2-D problems, got dim {prob.dim} for {prob.name}")
@@ -648,5 +714,5 @@ def qualitative(problems: Sequence[Any], algorithm: str = REFERENCE, *, pop_size
             ax.set_xlabel("iteration", fontsize=8)
             ax.grid(alpha=0.3)
     fig.suptitle(f"{algorithm} on 2-D problems (seed {seed})")
-    fig.tight_layout(rect=(0, 0, 1, 0.97))
+    place(fig, len(problems), 5, left=0.5, right=0.15, top=0.6, bottom=0.45, wgap=0.55, hgap=0.65)
     return fig

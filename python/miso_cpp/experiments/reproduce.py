@@ -136,7 +136,7 @@ FIGURE_KINDS = ("convergence", "box", "friedman", "sankey", "radar", "exploratio
                 "qualitative")
 
 
-def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[str] = ("png", "pdf"),
+def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[str] | None = None,
                   kinds: Sequence[str] | None = None, report_algorithms: Sequence[str] | None = None,
                   log: Callable[[str], None] | None = None, workers: int | None = None) -> list[Path]:
     """Every figure that applies to the runs in ``df``; returns the files written.
@@ -144,7 +144,7 @@ def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[st
     ``log`` gets a line per figure kind as it is finished (its files and seconds), and one per figure
     kind that does not apply to these runs. The figures are independent, so ``workers`` processes draw
     them (default: one per core; 1: all in this process); each worker reads the store for itself,
-    and the files are the same whatever the number."""
+    and the files are the same whatever the number. ``formats``: default :data:`plots.FORMATS` (PNG)."""
     import time
 
     from . import plots, stats
@@ -152,6 +152,7 @@ def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[st
     from .suites import is_application
 
     log = log or (lambda s: None)
+    formats = tuple(formats) if formats else plots.FORMATS
     kinds = list(kinds) if kinds else list(FIGURE_KINDS)
     unknown = [k for k in kinds if k not in FIGURE_KINDS]
     if unknown:
@@ -294,10 +295,10 @@ def _draw(jobs: list[tuple[str, str, Callable[[Any], Any]]], store: Any, out: Pa
     import multiprocessing
     import os
 
-    from ..parallel import _worker_init
-    from .runner import _default_workers
+    from ..parallel import _worker_init, usable_cpus
+    from . import plots
 
-    n = min(workers or _default_workers(), len(jobs))
+    n = min(workers or usable_cpus(), len(jobs))
     path = getattr(store, "path", None)
     # Workers are forked so that they inherit the runs and the jobs (a spawned one would have to be sent
     # them, and import everything again); where fork is not available they are drawn here.
@@ -310,6 +311,7 @@ def _draw(jobs: list[tuple[str, str, Callable[[Any], Any]]], store: Any, out: Pa
             _JOBS.clear()
         return
     _JOBS[:] = jobs
+    plots._plt()  # matplotlib imported once, here, and inherited by every worker
     ctx = multiprocessing.get_context("fork")
     pool = ctx.Pool(n, initializer=_worker_init, initargs=(os.getpid(),))
     try:
@@ -339,7 +341,7 @@ def qualitative_figure(algorithm: str = registry.REFERENCE, max_iter: int = 200,
 
 def reproduce(plan: Plan, out_dir: str | Path, *, executor: str = "auto", workers: int | None = None,
               scheduler: str | None = None, progress: bool = True, figures: bool = True,
-              formats: Sequence[str] = ("png", "pdf"), reference: str = registry.REFERENCE,
+              formats: Sequence[str] | None = None, reference: str = registry.REFERENCE,
               paper_dir: str | Path | None = None, paper_comparison: bool = True,
               stream: Any = None) -> dict[str, Any]:
     """Run a plan into ``out_dir/runs.sqlite`` (resuming), print its tables, write tables and figures.
