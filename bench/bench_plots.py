@@ -1,8 +1,8 @@
 """The figures against the runs they are drawn from, side by side in one run on this machine.
 
 1. ``miso-cpp reproduce --quick --no-figures``: the quick plan's runs (and tables), wall time.
-2. ``miso-cpp plot`` on that store: every figure of the quick store (PNG and PDF), wall time; the goal is
-   at most half of (1).
+2. ``miso-cpp plot`` on that store: every figure of the quick store (the default format, PNG), wall time;
+   the goal is at most half of (1).
 3. The full reproduction's figures (goal: under 60 s), on a store of the full grid's size: the paper's
    30 runs of the twelve algorithms on CEC2017 D = 10/30/50/100, CEC2022 D = 10/20, the engineering
    problems and UAV, and the ablation variants on CEC2017 D = 100 and CEC2022 D = 20, every run with its
@@ -17,6 +17,7 @@ Each step runs in its own process, one after another; the machine's load is reco
 
     PYTHONPATH=python python bench/bench_plots.py                 # writes bench/results/plots.md
     PYTHONPATH=python python bench/bench_plots.py --quick-store results/quick/runs.sqlite   # reuse runs
+    PYTHONPATH=python python bench/bench_plots.py --serial        # and plot --workers 1 beside the pool
 """
 
 from __future__ import annotations
@@ -118,7 +119,7 @@ start = time.perf_counter()
 with ResultStore(sys.argv[1], readonly=True) as store:
     df = store.runs()
     print(f"read {len(df)} runs in {time.perf_counter() - start:.1f} s", flush=True)
-    files = write_figures(store, df, sys.argv[2], ("png", "pdf"), report_algorithms=list(PAPER_ALGORITHMS),
+    files = write_figures(store, df, sys.argv[2], report_algorithms=list(PAPER_ALGORITHMS),
                           log=lambda s: print(s, flush=True))
 print(f"{len(files)} files", flush=True)
 """
@@ -132,6 +133,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--runs", type=int, default=30, help="runs per algorithm and problem of the sampled full store")
     ap.add_argument("--full-timeout", type=float, default=None,
                     help="stop the full figures after this many seconds and record the kinds finished by then")
+    ap.add_argument("--serial", action="store_true",
+                    help="also time plot --workers 1 on the quick store (is the drawing pool worth it?)")
     ap.add_argument("--out", default=str(HERE / "results" / "plots.md"))
     a = ap.parse_args(argv)
 
@@ -159,6 +162,15 @@ def main(argv: list[str] | None = None) -> int:
     loads.append(("after the quick figures", loadavg()))
     print(f"  {plot_s:.1f} s", flush=True)
     quick_files = len(list((work / "quick_figures").iterdir()))
+    quick_log = [s for s in (work / "plot_quick.log").read_text().splitlines() if s.startswith("figures ")]
+    serial_s = None
+    if a.serial:
+        cmd = [py, "-m", "miso_cpp", "plot", "--db", str(quick_db), "--out", str(work / "quick_figures_serial"),
+               "--workers", "1"]
+        print("quick figures, one process:", shlex.join(cmd), flush=True)
+        serial_s = _timed(cmd, env, work / "plot_quick_serial.log")
+        loads.append(("after the quick figures in one process", loadavg()))
+        print(f"  {serial_s:.1f} s", flush=True)
 
     full_db = work / "full_sampled" / "runs.sqlite"
     if full_db.exists():
@@ -181,6 +193,8 @@ def main(argv: list[str] | None = None) -> int:
     if runs_s is not None:
         lines.append(f"| quick runs | `miso-cpp reproduce --quick --no-figures` | {runs_s:.1f} |")
     lines.append(f"| quick figures ({quick_files} files) | `miso-cpp plot --db QUICK/runs.sqlite` | {plot_s:.1f} |")
+    if serial_s is not None:
+        lines.append(f"| quick figures, one process | `miso-cpp plot --db QUICK/runs.sqlite --workers 1` | {serial_s:.1f} |")
     full_text = f"{full_s:.1f}" if full_s is not None else f"stopped after {a.full_timeout:.0f}"
     lines.append(f"| full figures, sampled store of {n_full} runs | `write_figures` as `reproduce --full` calls it | "
                  f"{full_text} |")
@@ -188,7 +202,8 @@ def main(argv: list[str] | None = None) -> int:
     if runs_s is not None:
         lines.append(f"Quick figures / quick runs: {plot_s / runs_s:.2f} (goal: at most 0.5).")
     lines.append(f"Full figures: {full_text} s (goal: under 60 s).")
-    lines += ["", "The full figures' log (a line per figure kind):", "", "```"] + full_log + ["```", ""]
+    lines += ["", "The quick figures' log (a line per figure kind):", "", "```"] + quick_log + ["```", ""]
+    lines += ["The full figures' log (a line per figure kind):", "", "```"] + full_log + ["```", ""]
     lines += ["The sampled store: every run of the full grid (the twelve algorithms x 30 runs on CEC2017 "
               "D = 10/30/50/100, CEC2022 D = 10/20, the engineering problems and UAV; SO, DSO, LSO, BSO, MISO "
               "on CEC2017 D = 100 and CEC2022 D = 20) is a byte-for-byte copy of a quick run of the same "
