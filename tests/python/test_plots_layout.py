@@ -83,8 +83,8 @@ def test_log_axes_have_a_few_plain_decade_labels(runs):
             assert axis.get_scale() == "log"
             lo, hi = axis.get_view_interval()
             labels = [t.get_text() for t in axis.get_majorticklabels()
-                      if t.get_text() and lo <= t.get_position()[axis is ax.yaxis] <= hi]
-            assert 1 <= len(labels) <= 6, labels
+                      if t.get_visible() and t.get_text() and lo <= t.get_position()[axis is ax.yaxis] <= hi]
+            assert len(labels) <= 6 and (labels or axis is ax.xaxis), labels  # x: on the lowest panels
             assert all("$" not in s and s.startswith("10") for s in labels), labels  # no mathtext
             assert not any(t.get_text() for t in axis.get_minorticklabels())
     plt.close(fig)

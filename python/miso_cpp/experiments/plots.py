@@ -134,7 +134,7 @@ def _grid(n: int, width: float = 3.6, height: float = 2.9):
     return fig, list(axes.flat[:n])
 
 
-def _label_outer(axes: Sequence[Any], xlabel: str, ylabel: str | Sequence[str]) -> None:
+def _label_outer(axes: Sequence[Any], xlabel: str, ylabel: str | Sequence[str], share_x: bool = True) -> None:
     """Axis labels on the outer panels of a :func:`_grid` (fewer texts to lay out, the same reading):
     the x label on the lowest panel of each column, the y label on the first of each row. ``ylabel``
     may be one per panel; when they differ, every panel gets its own."""
@@ -143,9 +143,14 @@ def _label_outer(axes: Sequence[Any], xlabel: str, ylabel: str | Sequence[str]) 
     ylabels = [ylabel] * len(axes) if isinstance(ylabel, str) else list(ylabel)
     cols = axes[0].get_subplotspec().get_gridspec().ncols
     same = len(set(ylabels)) == 1
+    # Panels over the same x range (the iterations of one plan) have their x tick labels on the
+    # lowest panel of each column only, like their x label: most of a large grid's text.
+    shared_x = share_x and len({(ax.get_xscale(), ax.get_xlim()) for ax in axes}) == 1
     for i, ax in enumerate(axes):
         if i + cols >= len(axes):
             ax.set_xlabel(xlabel)
+        elif shared_x:
+            ax.tick_params(axis="x", labelbottom=False)
         if i % cols == 0 or not same:
             ax.set_ylabel(ylabels[i])
 
@@ -226,7 +231,7 @@ def convergence(store: ResultStore, df: Any, problems: Sequence[str] | None = No
     for ax, k in zip(axes, keys):
         pk = sub[sub["problem"] == k]
         offset = pk["optimum"].iloc[0] if pk["optimum"].notna().all() else 0.0
-        allv = []
+        allv, bands, band_colors = [], [], []
         for i, a in enumerate(algs):
             ids = pk.loc[pk["algorithm"] == a, "id"]
             if len(ids) == 0:
@@ -242,8 +247,14 @@ def convergence(store: ResultStore, df: Any, problems: Sequence[str] | None = No
             t = np.arange(length)[keep]
             ax.plot(t, med[keep], color=colors[a], lw=2.0 if a == REFERENCE else 1.2, label=a,
                     marker=_MARKERS[i % len(_MARKERS)], markevery=list(np.flatnonzero(t % every == 0)), ms=4)
-            ax.fill_between(t, q1[keep], q3[keep], color=colors[a], alpha=0.12, lw=0)
+            pieces = band_polygons(t, q1[keep], q3[keep])
+            bands += pieces
+            band_colors += [colors[a]] * len(pieces)
             allv.append(med)
+        if bands:  # the bands of every method as one collection, as fill_between would draw each
+            from matplotlib.collections import PolyCollection
+
+            ax.add_collection(PolyCollection(bands, facecolors=band_colors, alpha=0.12, linewidths=0))
         _log_if_decades(ax, np.concatenate(allv) if allv else np.array([]))
         ax.set_title(k, fontsize=10, y=1.0)
         ylabels.append("best f - F*" if offset else "best f")
@@ -252,6 +263,18 @@ def convergence(store: ResultStore, df: Any, problems: Sequence[str] | None = No
     fig.suptitle(title, fontsize=12)
     _legend(fig, axes, len(algs))
     return fig
+
+
+def band_polygons(x: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> list[np.ndarray]:
+    """The polygons ``fill_between(x, lo, hi)`` fills: one per stretch where both bounds are finite
+    (a NaN ends a stretch), each the upper bound forwards and the lower bound back."""
+    ok = np.flatnonzero(np.isfinite(lo) & np.isfinite(hi))
+    if ok.size == 0:
+        return []
+    out = []
+    for seg in np.split(ok, np.flatnonzero(np.diff(ok) > 1) + 1):
+        out.append(np.column_stack([np.concatenate([x[seg], x[seg][::-1]]), np.concatenate([hi[seg], lo[seg][::-1]])]))
+    return out
 
 
 def drawn_points(curves: Sequence[np.ndarray], marked: Sequence[int] = ()) -> np.ndarray:
@@ -396,6 +419,33 @@ def ecdf_targets(store: ResultStore, df: Any, algorithms: Sequence[str] | None =
     return fig
 
 
+def _boxes(ax: Any, data: Sequence[np.ndarray], colors: Sequence[Any], width: float = 0.6) -> None:
+    """Box plots of ``data`` at x = 1, 2, ... as matplotlib's ``boxplot`` draws them (its statistics:
+    quartile box, median, whiskers to the furthest point within 1.5 IQR, caps, the other points as
+    open circles), as four collections per panel instead of half a dozen artists per box: a panel
+    of twelve methods is then four things to draw, not seventy-two."""
+    from matplotlib.cbook import boxplot_stats
+    from matplotlib.collections import LineCollection, PolyCollection
+    from matplotlib.colors import to_rgba
+
+    stats = boxplot_stats([np.asarray(d, dtype=float) for d in data], whis=1.5)
+    half, cap = width / 2, width / 4
+    boxes, medians, whiskers, fx, fy = [], [], [], [], []
+    for x, st in enumerate(stats, 1):
+        boxes.append([(x - half, st["q1"]), (x + half, st["q1"]), (x + half, st["q3"]), (x - half, st["q3"])])
+        medians.append([(x - half, st["med"]), (x + half, st["med"])])
+        whiskers += [[(x, st["q1"]), (x, st["whislo"])], [(x, st["q3"]), (x, st["whishi"])],
+                     [(x - cap, st["whislo"]), (x + cap, st["whislo"])], [(x - cap, st["whishi"]), (x + cap, st["whishi"])]]
+        fx += [x] * len(st["fliers"])
+        fy += list(st["fliers"])
+    ax.add_collection(PolyCollection(boxes, facecolors=[to_rgba(c, 0.6) for c in colors],
+                                     edgecolors=to_rgba("black", 0.6), linewidths=1.0, zorder=2))
+    ax.add_collection(LineCollection(whiskers, colors="black", linewidths=1.0, zorder=2))
+    ax.add_collection(LineCollection(medians, colors="C1", linewidths=1.0, zorder=3))
+    ax.plot(fx, fy, ls="none", marker="o", mfc="none", mec="black", ms=6, zorder=3)
+    ax.set_xlim(0.5, len(data) + 0.5)
+
+
 def boxplots(df: Any, problems: Sequence[str] | None = None, title: str = "Final results") -> Any:
     """Box plots of the final best value (error) over the runs, one panel per problem."""
     keys = _problems(df, problems)
@@ -407,15 +457,12 @@ def boxplots(df: Any, problems: Sequence[str] | None = None, title: str = "Final
         pk = df[df["problem"] == k]
         algs = [a for a in algs_all if a in set(pk["algorithm"])]
         data = [pk.loc[pk["algorithm"] == a, col].to_numpy(dtype=float) for a in algs]
-        bp = ax.boxplot(data, patch_artist=True, widths=0.6)
+        _boxes(ax, data, [colors[a] for a in algs])
         ax.set_xticks(range(1, len(algs) + 1), algs, rotation=60, fontsize=8)
-        for patch, a in zip(bp["boxes"], algs):
-            patch.set_facecolor(colors[a])
-            patch.set_alpha(0.6)
         _log_if_decades(ax, np.concatenate(data) if data else np.array([]))
         ax.set_title(k, fontsize=10, y=1.0)
         ax.grid(alpha=0.3, axis="y")
-    _label_outer(axes, "", label)
+    _label_outer(axes, "", label, share_x=False)  # the names under every box
     fig.suptitle(title, fontsize=12)
     # the algorithms' names, turned 60 degrees, under every panel
     name_h = 0.09 * max((len(a) for a in algs_all), default=4) * 0.87 + 0.15
