@@ -44,8 +44,21 @@ FULL_SPECS = ["cec2017:all:10", "cec2017:all:30", "cec2017:all:50", "cec2017:all
 ABLATION_SPECS = ["cec2017:all:100", "cec2022:all:20"]
 
 
+#: CPU seconds (user + system) of each timed command and the processes it waited for, by log name: on a
+#: shared machine the wall time depends on the others' load, the CPU time much less.
+CPU: dict[str, float] = {}
+
+
+def _children_cpu() -> float:
+    import resource
+
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 def _timed(cmd: list[str], env: dict[str, str], log: Path, timeout: float | None = None) -> float | None:
     """Wall time of ``cmd`` (its output to ``log``); None when it was stopped after ``timeout`` seconds."""
+    cpu = _children_cpu()
     start = time.perf_counter()
     with log.open("w") as fh:
         try:
@@ -53,6 +66,7 @@ def _timed(cmd: list[str], env: dict[str, str], log: Path, timeout: float | None
         except subprocess.TimeoutExpired:
             return None
     took = time.perf_counter() - start
+    CPU[log.name] = _children_cpu() - cpu
     if rc != 0:
         raise SystemExit(f"{shlex.join(cmd)} failed ({rc}); see {log}")
     return took
@@ -189,15 +203,18 @@ def main(argv: list[str] | None = None) -> int:
                                                                          if a.quick_store else "") + "`", "",
               f"Machine: {os.cpu_count()} CPUs, shared; load (/proc/loadavg):", ""]
     lines += [f"- {when}: `{load}`" for when, load in loads]
-    lines += ["", "| step | command | wall time (s) |", "|---|---|---|"]
+    lines += ["", "| step | command | wall time (s) | CPU time (s) |", "|---|---|---|---|"]
     if runs_s is not None:
-        lines.append(f"| quick runs | `miso-cpp reproduce --quick --no-figures` | {runs_s:.1f} |")
-    lines.append(f"| quick figures ({quick_files} files) | `miso-cpp plot --db QUICK/runs.sqlite` | {plot_s:.1f} |")
+        lines.append(f"| quick runs | `miso-cpp reproduce --quick --no-figures` | {runs_s:.1f} | "
+                     f"{CPU['reproduce_quick.log']:.1f} |")
+    lines.append(f"| quick figures ({quick_files} files) | `miso-cpp plot --db QUICK/runs.sqlite` | {plot_s:.1f} | "
+                 f"{CPU['plot_quick.log']:.1f} |")
     if serial_s is not None:
-        lines.append(f"| quick figures, one process | `miso-cpp plot --db QUICK/runs.sqlite --workers 1` | {serial_s:.1f} |")
+        lines.append(f"| quick figures, one process | `miso-cpp plot --db QUICK/runs.sqlite --workers 1` | {serial_s:.1f} | "
+                     f"{CPU['plot_quick_serial.log']:.1f} |")
     full_text = f"{full_s:.1f}" if full_s is not None else f"stopped after {a.full_timeout:.0f}"
     lines.append(f"| full figures, sampled store of {n_full} runs | `write_figures` as `reproduce --full` calls it | "
-                 f"{full_text} |")
+                 f"{full_text} | {CPU.get('plot_full.log', float('nan')):.1f} |")
     lines.append("")
     if runs_s is not None:
         lines.append(f"Quick figures / quick runs: {plot_s / runs_s:.2f} (goal: at most 0.5).")
