@@ -200,7 +200,8 @@ def main(argv: list[str] | None = None) -> int:
 
     lines += ["# Figures against runs, side by side", "",
               "Command: `PYTHONPATH=python python bench/bench_plots.py" + (f" --quick-store {a.quick_store}"
-                                                                         if a.quick_store else "") + "`", "",
+                                                                         if a.quick_store else "")
+              + (" --serial" if a.serial else "") + "`", "",
               f"Machine: {os.cpu_count()} CPUs, shared; load (/proc/loadavg):", ""]
     lines += [f"- {when}: `{load}`" for when, load in loads]
     lines += ["", "| step | command | wall time (s) | CPU time (s) |", "|---|---|---|---|"]
