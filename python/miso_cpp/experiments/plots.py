@@ -481,7 +481,7 @@ def friedman_bars(df: Any, title: str = "Ranks per function", ranking: dict[str,
     if not res:
         raise ValueError("no suite group with at least two algorithms to rank")
     groups = list(res)
-    fig, axes = plt.subplots(1, len(groups), figsize=(max(5.5, 0.55 * 12) * len(groups) + 1.6, 4.6), squeeze=False,
+    fig, axes = plt.subplots(1, len(groups), figsize=(6.9 * len(groups) + 1.6, 4.6), squeeze=False,
                              dpi=SAVE_DPI)
     for ax, g in zip(axes[0], groups):
         ranks = res[g]["per_function"]
@@ -500,7 +500,7 @@ def friedman_bars(df: Any, title: str = "Ranks per function", ranking: dict[str,
     fig.suptitle(title + " (ties share the lower rank)")
     # the legend right of each panel; the algorithms' names, turned 60 degrees, under it
     longest = max((len(a) for g in groups for a in res[g]["per_function"].columns), default=4)
-    place(fig, 1, len(groups), right=1.6, wgap=2.0, bottom=0.09 * longest * 0.87 + 0.35, top=0.7)
+    place(fig, 1, len(groups), right=1.6, wgap=2.3, bottom=0.09 * longest * 0.87 + 0.35, top=0.7)
     return fig
 
 
