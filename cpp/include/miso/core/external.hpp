@@ -102,7 +102,7 @@ public:
     /// The search chooses its own batches: no initial population, any budget of at least one
     /// evaluation, and pop_size does not reach it.
     Index min_pop_size() const override { return 1; }
-    Index min_evals(Index) const override { return 1; }
+    InitialPopulation initial_population(Index, Index) const override { return {1, "its first ask"}; }
 
 protected:
     void initialize(Context& ctx) override {
