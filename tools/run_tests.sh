@@ -24,7 +24,8 @@ if [ "$ASAN_TESTS" != "none" ]; then
   cmake --preset asan -DMISO_BUILD_EXAMPLES=OFF >/dev/null
   # shellcheck disable=SC2086  # one target per word
   cmake --build --preset asan -j "$JOBS" --target $ASAN_TESTS
-  ctest --preset asan -j "$JOBS" -R "^($(echo $ASAN_TESTS | tr ' ' '|'))\$"
+  # --no-tests=error: a subset naming no test fails instead of passing on nothing.
+  ctest --preset asan -j "$JOBS" --no-tests=error -R "^($(echo $ASAN_TESTS | tr ' ' '|'))\$"
 fi
 
 # Run from a scratch directory so that the installed package, not the source tree, is imported.

@@ -5,6 +5,7 @@
 
 #include <dirent.h>
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -117,7 +118,9 @@ TEST_CASE("ask/tell: the penalty handling and stopval-free max_evals on a constr
         RunOptions o;
         o.pop_size = 10;
         o.max_iter = 0;
-        o.max_evals = 123;
+        // A budget that ends inside a generation and covers the method's real initial population
+        // (L-SHADE's, jSO's and ISRES's exceed 123 at D = 10).
+        o.max_evals = std::max<Index>(123, info.make()->min_evals(o.pop_size, truss->dim()) + 23);
         o.seed = 7;
         const Result direct = info.make()->run(*truss, o);
         AskTell at(info.make(), AskTellProblem::like(*truss), o);
