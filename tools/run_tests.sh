@@ -16,10 +16,13 @@ cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release -DMISO_BUILD_TESTS=ON
 cmake --build "$BUILD" -j "$JOBS"
 ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS"
 
-# The headers of L-SHADE, jSO, CMA-ES, the NLopt globals and ask/tell under AddressSanitizer and
-# UndefinedBehaviorSanitizer (CMakePresets.json's "asan" preset, build-asan/): a subset of the C++ tests,
-# built and run instrumented. MISO_ASAN_TESTS names the test targets (space-separated); "none" skips it.
-ASAN_TESTS=${MISO_ASAN_TESTS:-test_limits test_lshade test_jso test_ask_tell}
+# The headers of L-SHADE, jSO, CMA-ES, the NLopt globals, ask/tell and the external method under
+# AddressSanitizer and UndefinedBehaviorSanitizer (CMakePresets.json's "asan" preset, build-asan/): a
+# subset of the C++ tests, built and run instrumented. test_limits runs each of those methods (sizes,
+# refusals, ask/tell at the budget), test_external the external method. The cost is the instrumented
+# compilation (a few CPU-minutes per test file; test_ask_tell, every algorithm, is the slowest), so
+# the default is these two. MISO_ASAN_TESTS names the test targets (space-separated); "none" skips it.
+ASAN_TESTS=${MISO_ASAN_TESTS:-test_limits test_external}
 if [ "$ASAN_TESTS" != "none" ]; then
   cmake --preset asan -DMISO_BUILD_EXAMPLES=OFF >/dev/null
   # shellcheck disable=SC2086  # one target per word
