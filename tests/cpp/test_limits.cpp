@@ -394,3 +394,37 @@ TEST_CASE("limits: a stop reaches NLopt while it works between two points") {
         CHECK(calls.load() < o.pop_size);  // stopped inside NLopt's first step, not after an iteration
     }
 }
+
+TEST_CASE("limits: through AskTell a budget of the real initial population and a few more is spent exactly") {
+    // The threaded ask/tell path of the methods whose initial population is not pop_size, with the
+    // best told point kept beside the run (AskTell::best).
+    for (const char* method : {"LSHADE", "jSO", "CMAES", "nlopt:GN_ISRES", "nlopt:GN_CRS2_LM", "nlopt:GN_ESCH"}) {
+        CAPTURE(method);
+        Sphere p(4);
+        RunOptions o;
+        o.pop_size = 10;
+        o.max_iter = 0;
+        o.seed = 9;
+        auto opt = make_optimizer(method);
+        o.max_evals = opt->min_evals(o.pop_size, p.dim()) + 7;
+        AskTell at(opt->clone(), AskTellProblem::like(p), o);
+        AskTellBest best;
+        CHECK_FALSE(at.best(best));
+        while (!at.done()) {
+            const Mat X = at.ask();
+            Vec f(X.cols());
+            for (Index j = 0; j < X.cols(); ++j) f[j] = p.evaluate(X.col(j));
+            at.tell(X, f);
+        }
+        const Result& told = at.result();
+        CHECK(told.nfev == o.max_evals);
+        CHECK(p.calls == o.max_evals);
+        REQUIRE(at.best(best));
+        CHECK(best.f == told.f);
+        CHECK(best.nfev == told.nfev);
+        Sphere q(4);
+        const Result direct = opt->run(q, o);
+        CHECK(direct.f == told.f);
+        CHECK(q.calls == p.calls);
+    }
+}
