@@ -463,7 +463,8 @@ def test_nevergrad_registered_same_seed_same_bits():
     assert _twice_same("nevergrad:PSO", max_iter=None, max_evals=100, options={"batch": 10}).nit == 9
 
 
-@pytest.mark.parametrize("algorithms", [["pycma:IPOP-CMA-ES", "pycma:CMA-ES"], ["nevergrad:CMA", "nevergrad:TwoPointsDE"]])
+@pytest.mark.parametrize("algorithms", [["pycma:IPOP-CMA-ES", "pycma:CMA-ES"], ["nevergrad:CMA", "nevergrad:TwoPointsDE"],
+                                        ["pycma:CMA-ES", "nevergrad:CMA", "pycma:IPOP-CMA-ES", "nevergrad:PSO"]])
 def test_community_methods_same_bits_in_parallel_threads(tmp_path, algorithms):
     if not all(plugins.is_plugin(a) for a in algorithms):
         pytest.skip(f"{algorithms} not installed")

@@ -32,6 +32,7 @@ import numpy as np
 from .grid import Task, make_problem, problem_info, validate_tasks
 from .suites import get_suite
 from .store import ResultStore
+from .. import plugins
 
 __all__ = ["EXECUTORS", "GridSummary", "run_task", "run_grid"]
 
@@ -435,6 +436,18 @@ class _InlineExecutor(Executor):
         return fut
 
 
+#: Runs of Python plugin methods in a thread pool take this lock for the whole run: they hold the GIL
+#: anyway, and libraries such as pycma and nevergrad keep process-wide state (numpy's global
+#: generator among it), so interleaving two runs' steps could change their bits; one at a time, each
+#: run is what it is in a serial grid.
+_PLUGIN_RUN_LOCK = threading.Lock()
+
+
+def _run_plugin_alone(task: Task, minimize: Any, registrations: Sequence[tuple[Any, ...]]) -> dict[str, Any]:
+    with _PLUGIN_RUN_LOCK:
+        return run_task(task, minimize, registrations)
+
+
 def _run_pool(executor: str | Executor, n_workers: int, todo: Sequence[Task],
               store_one: Callable[[dict[str, Any]], None]) -> None:
     own = isinstance(executor, str)
@@ -467,7 +480,8 @@ def _run_pool(executor: str | Executor, n_workers: int, todo: Sequence[Task],
                 if t is None:
                     exhausted = True
                     break
-                pending.add(pool.submit(run_task, t, None, registrations))
+                threaded = isinstance(pool, ThreadPoolExecutor) and plugins.is_plugin(t.algorithm)
+                pending.add(pool.submit(_run_plugin_alone if threaded else run_task, t, None, registrations))
             if not pending:
                 break
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
