@@ -276,8 +276,10 @@ TEST_CASE("opt: maxeval is a strict maximum and gives MAXEVAL_REACHED") {
     CHECK(o2.optimize(x, f) == nlopt::SUCCESS);
     CHECK(o2.get_numevals() == 12 * 11);
     CHECK_THROWS_AS(o2.set_maxiter(-1), std::invalid_argument);
-    o2.set_population(1);  // too small for a snake population: rejected when run
-    CHECK_THROWS_AS(o2.optimize(x, f), std::invalid_argument);
+    // Too small for a snake population: refused when set, naming the value, as nlopt refuses bad
+    // arguments at the setter; the previous population stays.
+    CHECK_THROWS_WITH_AS(o2.set_population(1), doctest::Contains("got 1"), std::invalid_argument);
+    CHECK(o2.get_population() == 12);
 }
 
 TEST_CASE("opt: maxtime gives MAXTIME_REACHED") {
