@@ -30,7 +30,7 @@ from scipy.optimize import LinearConstraint, NonlinearConstraint
 
 __all__ = ["EQUALITY_TOL", "ConstraintSet", "constraint_set"]
 
-#: The default half-width δ of the band |h(x)| <= δ within which an equality h(x) = 0 counts as met:
+#: The default half-width δ of the band ``|h(x)| <= δ`` within which an equality ``h(x) = 0`` counts as met:
 #: the value the CEC constrained benchmarks (2006, 2010, 2017, 2020) use.
 EQUALITY_TOL = 1e-4
 
