@@ -3,33 +3,19 @@ parameter ranges that are refused early and name themselves, and Ctrl-C while NL
 
 from __future__ import annotations
 
-import contextlib
-import signal
-import threading
 import time
 
 import numpy as np
 import pytest
 
 import miso_cpp
+from interrupts import interrupt_after
 
 
 def sphere(x):
     return float(np.dot(x, x))
 
 
-@contextlib.contextmanager
-def interrupt_after(seconds):
-    """SIGINT to this process after ``seconds``, with Python's own handler installed meanwhile (a test run
-    started in the background inherits SIGINT ignored, and the signal would then be lost)."""
-    old = signal.signal(signal.SIGINT, signal.default_int_handler)
-    timer = threading.Timer(seconds, lambda: signal.raise_signal(signal.SIGINT))
-    timer.start()
-    try:
-        yield
-    finally:
-        timer.cancel()
-        signal.signal(signal.SIGINT, old)
 
 
 @pytest.mark.parametrize(

@@ -2,10 +2,7 @@
 
 from __future__ import annotations
 
-import contextlib
 import re
-import signal
-import threading
 from fractions import Fraction
 
 import numpy as np
@@ -13,6 +10,7 @@ import pytest
 from scipy.optimize import Bounds, OptimizeResult
 
 import miso_cpp
+from interrupts import interrupt_after
 
 # The built-in methods' contract (plugins choose their own batches: tests/python/test_plugins.py).
 METHODS = list(miso_cpp.registry.BUILTIN_METHODS)
@@ -171,19 +169,6 @@ def test_exceptions_propagate_as_themselves():
         miso_cpp.minimize(shifted_sphere, BOUNDS, seed=1, callback=cb)
 
 
-@contextlib.contextmanager
-def interrupt_after(seconds):
-    """SIGINT to this process after ``seconds``, with Python's own handler installed meanwhile: a test run
-    started in the background inherits SIGINT ignored, and Python then installs no handler, so the signal
-    would be lost and the interrupted run would go on."""
-    old = signal.signal(signal.SIGINT, signal.default_int_handler)
-    timer = threading.Timer(seconds, lambda: signal.raise_signal(signal.SIGINT))
-    timer.start()
-    try:
-        yield
-    finally:
-        timer.cancel()
-        signal.signal(signal.SIGINT, old)
 
 
 def test_keyboard_interrupt_stops_a_long_cpp_run():
