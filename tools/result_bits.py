@@ -1,0 +1,68 @@
+"""Write the exact results of a fixed set of seeded runs, one line per run, for `cmp`.
+
+Every built-in method runs on a few CEC problems, an engineering problem under every
+constraint handler, and a callable; each line holds the method, the problem, the seed, the
+evaluation count and the result's x and f as hexadecimal floats, so two files are equal
+exactly when every result bit is. A refactoring that must not change results is checked with
+
+    python tools/result_bits.py --out before.txt      # on the old tree
+    python tools/result_bits.py --out after.txt       # on the new tree
+    cmp before.txt after.txt
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+import numpy as np
+
+import miso_cpp
+from miso_cpp import registry
+
+
+def _hex(values) -> str:
+    return " ".join(float(v).hex() for v in np.ravel(values))
+
+
+def _line(method: str, label: str, seed: int, res) -> str:
+    return f"{method} | {label} | seed={seed} | nfev={res.nfev} | f={_hex([res.fun])} | x={_hex(res.x)}"
+
+
+def runs():
+    """Yield (method, label, seed, result) for the fixed set."""
+    names = registry.BUILTIN_METHODS
+    problems = [("cec2017 F1 D10", lambda: miso_cpp.cec2017(1, 10)),
+                ("cec2017 F5 D10", lambda: miso_cpp.cec2017(5, 10)),
+                ("cec2022 F6 D10", lambda: miso_cpp.cec2022(6, 10))]
+    handlers = miso_cpp.optimize.constraint_handling_names()
+    sphere = lambda x: float(np.dot(x - 0.3, x - 0.3))  # noqa: E731
+    for name in names:
+        budget = 2000 if name.startswith("nlopt:") or name in ("LSHADE", "jSO") else 1500
+        for label, make in problems:
+            for seed in (1, 7):
+                yield name, label, seed, miso_cpp.minimize(make(), method=name, seed=seed, max_evals=budget)
+        for handler in handlers:
+            res = miso_cpp.minimize(miso_cpp.engineering("speed_reducer"), method=name, seed=3,
+                                    max_evals=budget, constraint_handling=handler)
+            yield name, f"speed_reducer {handler}", 3, res
+        yield name, "callable sphere D4 max_iter=20", 5, miso_cpp.minimize(
+            sphere, [(-2, 2)] * 4, method=name, seed=5, max_iter=20, pop_size=12)
+        yield name, "speed_reducer polish", 9, miso_cpp.minimize(
+            miso_cpp.engineering("speed_reducer"), method=name, seed=9, max_evals=budget, polish=True)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", required=True, help="file to write (one line per run)")
+    args = parser.parse_args(argv)
+    with open(args.out, "w", encoding="utf-8") as out:
+        out.write(f"miso_cpp {miso_cpp.__version__}\n")
+        for n, (method, label, seed, res) in enumerate(runs(), 1):
+            out.write(_line(method, label, seed, res) + "\n")
+    print(f"{n} runs written to {args.out}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
