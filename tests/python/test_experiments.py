@@ -153,6 +153,37 @@ def test_diagnostics_stored(tmp_path):
     np.testing.assert_allclose(d["exploration"] + d["exploitation"], 100.0, atol=1e-9)
 
 
+def test_diagnostics_of_many_runs_equal_each_runs_own(tmp_path):
+    tasks = make_grid(["MISO", "SO"], "classic:sphere:3", runs=2, max_iter=15, pop_size=10, record_diagnostics=True)
+    with ResultStore(tmp_path / "d.sqlite") as db:
+        run_grid(tasks, db, executor="serial", progress=False)
+        ids = [int(i) for i in db.runs()["id"]]
+        many = db.diagnostics_of(ids + [10**6], ["diversity", "inertia", "no_such_name"])
+        assert sorted(many) == sorted(ids)
+        for rid in ids:
+            own = db.diagnostics(rid)
+            assert set(many[rid]) == {"diversity", "inertia"} & set(own)
+            for name, arr in many[rid].items():
+                assert arr.dtype == own[name].dtype and np.array_equal(arr, own[name], equal_nan=True)
+
+
+@pytest.mark.parametrize("array", [np.arange(7, dtype=np.int64), np.linspace(-1, 1, 12).reshape(3, 4),
+                                   np.asfortranarray(np.arange(12.0).reshape(3, 4)), np.zeros((0, 3)),
+                                   np.array(2.5), np.array([np.nan, np.inf, -0.0]),
+                                   np.arange(4, dtype=">f8"), np.array([True, False])])
+def test_store_blobs_read_back_as_numpy_load_reads_them(array):
+    import io
+
+    from miso_cpp.experiments.store import _blob, _unblob
+
+    blob = _blob(array)
+    reference = np.load(io.BytesIO(blob), allow_pickle=False)
+    for _ in range(2):  # the second read takes the remembered header
+        ours = _unblob(blob)
+        assert ours.dtype == reference.dtype and ours.shape == reference.shape
+        assert ours.tobytes() == reference.tobytes() and ours.flags.writeable
+
+
 def test_user_error_in_a_run_propagates_and_keeps_finished_runs(tmp_path):
     tasks = small_grid()
     bad = make_grid(["MISO"], "classic:sphere:5", runs=1, max_iter=30, pop_size=10, base_seed=7,

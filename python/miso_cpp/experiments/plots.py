@@ -21,7 +21,6 @@ positive and span more than two decades.
 from __future__ import annotations
 
 import math
-import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -87,6 +86,10 @@ FORMATS = ("png",)
 #: The resolution of the PNG files (figures are created at it, so nothing is measured twice).
 SAVE_DPI = 130
 
+#: zlib's level for the PNG files: 1 writes a 30-panel figure in half the time of the default 6, for
+#: files about a quarter larger (these are plots of a few flat colours: they compress well at any level).
+PNG_COMPRESS_LEVEL = 1
+
 
 def save(fig: Any, out_dir: str | Path, name: str, formats: Sequence[str] = FORMATS) -> list[Path]:
     """Write ``fig`` as ``out_dir/name.{format}`` for each format and close it.
@@ -100,7 +103,8 @@ def save(fig: Any, out_dir: str | Path, name: str, formats: Sequence[str] = FORM
     try:
         for f in formats:
             p = out_dir / f"{name}.{f}"
-            fig.savefig(p, dpi=SAVE_DPI)
+            extra = {"pil_kwargs": {"compress_level": PNG_COMPRESS_LEVEL}} if f == "png" else {}
+            fig.savefig(p, dpi=SAVE_DPI, **extra)
             paths.append(p)
     finally:
         plt.close(fig)
@@ -156,13 +160,14 @@ def _label_outer(axes: Sequence[Any], xlabel: str, ylabel: str | Sequence[str], 
 
 
 def _log_ticks(axis: Any) -> None:
-    """At most six labelled decades on a log axis, minor ticks unlabelled (and only where each decade
-    has its label), labels as plain text ``10⁻⁸`` rather than mathtext: matplotlib's defaults lay out
-    a mathtext label per decade and a tick per minor step, most of the cost of a figure."""
-    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+    """At most six labelled decades on a log axis, no minor ticks, labels as plain text ``10⁻⁸`` rather
+    than mathtext: matplotlib's defaults lay out a mathtext label per decade and a tick per minor step
+    (eight a decade, each a tick object of two lines and two texts), most of the cost of a figure of
+    thirty log panels; the grid lines at the decades give the scale."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter, NullLocator
 
     axis.set_major_locator(LogLocator(base=10, numticks=6))
-    axis.set_minor_locator(LogLocator(base=10, subs="auto", numticks=6))
+    axis.set_minor_locator(NullLocator())
     axis.set_major_formatter(FuncFormatter(_decade_label))
     axis.set_minor_formatter(NullFormatter())
 
@@ -299,18 +304,20 @@ def _median_band(Y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per column of ``Y`` (runs x points, NaN where a run has no value): the median and the quartiles
     over the runs that have one, NaN where none has; the same numbers as ``np.nanmedian`` and
     ``np.nanpercentile(Y, [25, 75], axis=0)``. nanpercentile goes column by column in Python (a
-    quarter of a second per curve of 500 points); here the columns without NaN, nearly all of them,
-    go to ``np.percentile`` at once and only the others one by one."""
+    quarter of a second per curve of 500 points) and nanmedian masks every column; here the columns
+    without NaN, nearly all of them, go to ``np.median`` and ``np.percentile`` at once and only the
+    others one by one."""
     nan = np.isnan(Y)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN columns
-        med = np.nanmedian(Y, axis=0)
+    med = np.full(Y.shape[1], np.nan)
     q = np.full((2, Y.shape[1]), np.nan)
     full = ~nan.any(axis=0)
     if full.any():
+        med[full] = np.median(Y[:, full], axis=0)
         q[:, full] = np.percentile(Y[:, full], [25, 75], axis=0)
     for j in np.flatnonzero(~full & ~nan.all(axis=0)):
-        q[:, j] = np.nanpercentile(Y[:, j], [25, 75])
+        column = Y[~nan[:, j], j]
+        med[j] = np.median(column)
+        q[:, j] = np.percentile(column, [25, 75])
     return med, q[0], q[1]
 
 
@@ -652,13 +659,8 @@ def radar(df: Any, problems: Sequence[str] | None = None, title: str = "Friedman
 
 def _diag_runs(store: ResultStore, df: Any, *names: str) -> list[dict[int, np.ndarray]]:
     """Per name, the stored diagnostic of each run of ``df`` that has it (each run read once)."""
-    out: list[dict[int, np.ndarray]] = [{} for _ in names]
-    for rid in df["id"]:
-        d = store.diagnostics(int(rid))
-        for o, name in zip(out, names):
-            if name in d:
-                o[int(rid)] = d[name]
-    return out
+    found = store.diagnostics_of(df["id"], names)
+    return [{rid: d[name] for rid, d in found.items() if name in d} for name in names]
 
 
 def exploration(store: ResultStore, df: Any, algorithm: str = REFERENCE, problems: Sequence[str] | None = None) -> Any:

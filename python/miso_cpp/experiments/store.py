@@ -9,6 +9,7 @@ finished runs. Only the process that collects results writes; workers never touc
 
 from __future__ import annotations
 
+import ast
 import contextlib
 import io
 import json
@@ -84,7 +85,30 @@ def _blob(a: np.ndarray) -> bytes:
     return buf.getvalue()
 
 
+#: The .npy headers seen so far, by their bytes: (dtype, shape, Fortran order). A store holds
+#: thousands of curves of a handful of shapes, and np.load parses each header anew (a Python
+#: literal_eval per array, most of the time of reading a store's curves).
+_NPY_HEADERS: dict[bytes, tuple[np.dtype, tuple[int, ...], bool]] = {}
+
+
 def _unblob(b: bytes) -> np.ndarray:
+    """The array of a :func:`_blob` (the .npy format); the same array np.load returns."""
+    if b[:6] == b"\x93NUMPY" and b[6] in (1, 2, 3):
+        size = 2 if b[6] == 1 else 4
+        start = 8 + size
+        end = start + int.from_bytes(b[8:start], "little")
+        header = bytes(b[start:end])
+        known = _NPY_HEADERS.get(header)
+        if known is None:
+            d = ast.literal_eval(header.decode("latin1" if b[6] < 3 else "utf8"))
+            dtype = np.dtype(d["descr"])
+            if not dtype.hasobject:
+                known = _NPY_HEADERS[header] = (dtype, tuple(d["shape"]), bool(d["fortran_order"]))
+        if known is not None:
+            dtype, shape, fortran = known
+            count = int(np.prod(shape, dtype=np.int64))
+            flat = np.frombuffer(b, dtype=dtype, count=count, offset=end).copy()
+            return flat.reshape(shape, order="F" if fortran else "C")
     return np.load(io.BytesIO(b), allow_pickle=False)
 
 
@@ -349,6 +373,20 @@ class ResultStore:
     def diagnostics(self, run_id: int) -> dict[str, np.ndarray]:
         q = "SELECT name, data FROM diagnostics WHERE run_id=?"
         return {name: _unblob(data) for name, data in self._db.execute(q, (int(run_id),))}
+
+    def diagnostics_of(self, run_ids: Iterable[int], names: Iterable[str]) -> dict[int, dict[str, np.ndarray]]:
+        """The diagnostics ``names`` of many runs, by run id (runs without any of them are left out):
+        one query per 500 runs instead of one per run."""
+        ids = [int(i) for i in run_ids]
+        wanted = list(dict.fromkeys(names))
+        out: dict[int, dict[str, np.ndarray]] = {}
+        for chunk in range(0, len(ids), 500):
+            part = ids[chunk:chunk + 500]
+            q = (f"SELECT run_id, name, data FROM diagnostics WHERE run_id IN ({','.join('?' * len(part))}) "
+                 f"AND name IN ({','.join('?' * len(wanted))})")
+            for rid, name, data in self._db.execute(q, part + wanted):
+                out.setdefault(int(rid), {})[name] = _unblob(data)
+        return out
 
     # -- export ----------------------------------------------------------------------------
     def _export_frame(self) -> Any:
