@@ -3,14 +3,15 @@
 1. ``miso-cpp reproduce --quick --no-figures``: the quick plan's runs (and tables), wall time.
 2. ``miso-cpp plot`` on that store: every figure of the quick store (the default format, PNG), wall time;
    the goal is at most half of (1).
-3. The full reproduction's figures (goal: under 60 s), on a store of the full grid's size: the paper's
-   30 runs of the twelve algorithms on CEC2017 D = 10/30/50/100, CEC2022 D = 10/20, the engineering
-   problems and UAV, and the ablation variants on CEC2017 D = 100 and CEC2022 D = 20, every run with its
-   convergence curve and diagnostics. Running that grid takes days here, so the store is *sampled*:
+3. The full reproduction's figures (goal: under 60 s), on a store of the full plan's size
+   (``full_plan()``): the paper's 30 runs of the twelve algorithms on CEC2017 D = 30/50/100, CEC2022
+   D = 10/20, the engineering problems and UAV, and the ablation variants on CEC2017 D = 100 and CEC2022
+   D = 20, every run with its convergence curve and diagnostics. Running that grid takes days here, so the store is *sampled*:
    each of its runs is a copy (row, curve and diagnostics, byte for byte) of a run of the same algorithm
    in the quick store, so every curve has the real length (T + 1 = 501 points) and shape, and the figure
    code does exactly the work it does on real runs of that size. Then ``write_figures`` draws it as
-   ``reproduce --full`` does (the report algorithms the full plan's, every figure kind), in a fresh
+   ``reproduce --full`` does (the full plan's report algorithms and diagnostic groups, every figure
+   kind), in a fresh
    process, the store read included.
 
 Each step runs in its own process, one after another; the machine's load is recorded before and after.
@@ -37,12 +38,6 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 from machine import loadavg  # noqa: E402
-
-#: The full reproduction's grid as the issue states it (CEC2017 at D = 10 too, a superset of full_plan's).
-FULL_SPECS = ["cec2017:all:10", "cec2017:all:30", "cec2017:all:50", "cec2017:all:100", "cec2022:all:10",
-              "cec2022:all:20", "engineering:all", "uav"]
-ABLATION_SPECS = ["cec2017:all:100", "cec2022:all:20"]
-
 
 #: CPU seconds (user + system) of each timed command and the processes it waited for, by log name: on a
 #: shared machine the wall time depends on the others' load, the CPU time much less.
@@ -75,10 +70,9 @@ def _timed(cmd: list[str], env: dict[str, str], log: Path, timeout: float | None
 def build_sampled_store(source: Path, path: Path, runs: int) -> int:
     """A store of the full grid's size whose runs are copies of ``source``'s runs (same algorithm;
     CEC problems from CEC runs, the others from the others). Returns the number of runs."""
-    from miso_cpp import method_names
     from miso_cpp.experiments import ResultStore
     from miso_cpp.experiments.grid import expand_problems, problem_info
-    from miso_cpp.registry import ABLATION, PAPER_ALGORITHMS
+    from miso_cpp.experiments.reproduce import full_plan
 
     ResultStore(path).close()  # the schema, written by the store itself
     src = sqlite3.connect(f"file:{source}?mode=ro", uri=True)
@@ -92,34 +86,36 @@ def build_sampled_store(source: Path, path: Path, runs: int) -> int:
     pool: dict[tuple[str, bool], list[int]] = {}
     for rid, r in rows.items():
         pool.setdefault((r[at["algorithm"]], r[at["suite"]].startswith("cec")), []).append(rid)
-    have = set(method_names())
-    blocks = [([a for a in PAPER_ALGORITHMS if a in have], expand_problems(FULL_SPECS)),
-              ([a for a in ABLATION if a in have and a not in PAPER_ALGORITHMS], expand_problems(ABLATION_SPECS))]
+    blocks = []  # the full plan's blocks, each (algorithm, problem) once
+    seen: set[tuple[str, str]] = set()
+    for algs, specs in full_plan().blocks:
+        pairs = [(a, p) for a in algs for p in expand_problems(specs) if (a, p) not in seen]
+        seen.update(pairs)
+        blocks.append(pairs)
     db = sqlite3.connect(str(path))
     db.execute("PRAGMA synchronous=OFF")
     n = 0
     new_id = 0
     with db:
-        for algs, problems in blocks:
-            for alg in algs:
-                for problem in problems:
-                    info = problem_info(problem)
-                    candidates = pool.get((alg, info.suite.startswith("cec"))) or pool[(alg, True)]
-                    for run in range(runs):
-                        rid = candidates[(zlib.crc32(problem.encode()) + run) % len(candidates)]
-                        row = list(rows[rid])
-                        new_id += 1
-                        row[at["id"]] = new_id
-                        row[at["key"]] = f"sampled|{alg}|{problem}|{run}"
-                        row[at["problem"]], row[at["suite"]], row[at["func"]] = problem, info.suite, info.func
-                        if info.dim is not None:
-                            row[at["dim"]] = info.dim
-                        row[at["run"]] = run
-                        db.execute(f"INSERT INTO runs ({', '.join(cols)}) VALUES ({', '.join('?' * len(cols))})", row)
-                        db.execute("INSERT INTO curves VALUES (?,?,?)", (new_id, *curves[rid]))
-                        db.executemany("INSERT INTO diagnostics VALUES (?,?,?)",
-                                       [(new_id, name, data) for name, data in diags.get(rid, [])])
-                        n += 1
+        for pairs in blocks:
+            for alg, problem in pairs:
+                info = problem_info(problem)
+                candidates = pool.get((alg, info.suite.startswith("cec"))) or pool[(alg, True)]
+                for run in range(runs):
+                    rid = candidates[(zlib.crc32(problem.encode()) + run) % len(candidates)]
+                    row = list(rows[rid])
+                    new_id += 1
+                    row[at["id"]] = new_id
+                    row[at["key"]] = f"sampled|{alg}|{problem}|{run}"
+                    row[at["problem"]], row[at["suite"]], row[at["func"]] = problem, info.suite, info.func
+                    if info.dim is not None:
+                        row[at["dim"]] = info.dim
+                    row[at["run"]] = run
+                    db.execute(f"INSERT INTO runs ({', '.join(cols)}) VALUES ({', '.join('?' * len(cols))})", row)
+                    db.execute("INSERT INTO curves VALUES (?,?,?)", (new_id, *curves[rid]))
+                    db.executemany("INSERT INTO diagnostics VALUES (?,?,?)",
+                                   [(new_id, name, data) for name, data in diags.get(rid, [])])
+                    n += 1
     db.close()
     return n
 
@@ -128,13 +124,14 @@ _FULL_FIGURES = """
 import sys, time
 from miso_cpp.experiments import ResultStore
 from miso_cpp.experiments.reproduce import write_figures
-from miso_cpp.registry import PAPER_ALGORITHMS
+from miso_cpp.experiments.reproduce import full_plan
+plan = full_plan()
 start = time.perf_counter()
 with ResultStore(sys.argv[1], readonly=True) as store:
     df = store.runs()
     print(f"read {len(df)} runs in {time.perf_counter() - start:.1f} s", flush=True)
-    files = write_figures(store, df, sys.argv[2], report_algorithms=list(PAPER_ALGORITHMS),
-                          log=lambda s: print(s, flush=True))
+    files = write_figures(store, df, sys.argv[2], report_algorithms=plan.report_algorithms,
+                          log=lambda s: print(s, flush=True), diagnostic_groups=plan.diagnostic_groups)
 print(f"{len(files)} files", flush=True)
 """
 
@@ -222,8 +219,8 @@ def main(argv: list[str] | None = None) -> int:
     lines.append(f"Full figures: {full_text} s (goal: under 60 s).")
     lines += ["", "The quick figures' log (a line per figure kind):", "", "```"] + quick_log + ["```", ""]
     lines += ["The full figures' log (a line per figure kind):", "", "```"] + full_log + ["```", ""]
-    lines += ["The sampled store: every run of the full grid (the twelve algorithms x 30 runs on CEC2017 "
-              "D = 10/30/50/100, CEC2022 D = 10/20, the engineering problems and UAV; SO, DSO, LSO, BSO, MISO "
+    lines += ["The sampled store: every run of the full plan (the twelve algorithms x 30 runs on CEC2017 "
+              "D = 30/50/100, CEC2022 D = 10/20, the engineering problems and UAV; SO, DSO, LSO, BSO, MISO "
               "on CEC2017 D = 100 and CEC2022 D = 20) is a byte-for-byte copy of a quick run of the same "
               "algorithm (row, 501-point curve, diagnostics), so the figure code reads and draws as much as on "
               "the real store.", ""]

@@ -133,6 +133,24 @@ def test_each_kind_writes_its_files_png_by_default_pdf_on_request(runs, tmp_path
     assert all(p.read_bytes().startswith(b"%PDF") for p in both if p.suffix == ".pdf")
 
 
+def test_diagnostic_groups_limit_the_exploration_and_diversity_figures(runs, tmp_path):
+    store, df = runs
+    kinds = ["convergence", "exploration", "diversity"]
+    other = write_figures(store, df, tmp_path / "other", kinds=kinds, workers=1, diagnostic_groups=["cec2017 D=30"])
+    assert [p.name for p in other] == ["convergence_cec2022_d_10.png", "convergence_applications.png"]
+    own = write_figures(store, df, tmp_path / "own", kinds=kinds, workers=1, diagnostic_groups=["cec2022 D=10"])
+    assert [p.name for p in own] == [p.name for p in other] + ["exploration_cec2022_d_10.png", "diversity_cec2022_d_10.png"]
+
+
+def test_the_full_plan_draws_the_diagnostics_where_the_paper_does():
+    from miso_cpp.experiments.reproduce import full_plan
+
+    plan = full_plan()
+    if plan.missing:
+        pytest.skip(f"this build lacks {', '.join(plan.missing)}")
+    assert plan.diagnostic_groups == ["cec2017 D=30", "cec2022 D=20"]  # Figs. 5 and 6
+
+
 def _children() -> list[int]:
     me = os.getpid()
     out = []

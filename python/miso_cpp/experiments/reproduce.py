@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import registry
-from .grid import BASE_SEED, PAPER_BUDGET, Task, make_grid
+from .grid import BASE_SEED, PAPER_BUDGET, Task, expand_problems, make_grid, problem_info
 
 __all__ = ["ABLATION", "FIGURE_KINDS", "PAPER_ALGORITHMS", "QUICK_RUNS", "Plan", "full_plan", "quick_plan", "reproduce", "write_figures"]
 
@@ -46,6 +46,9 @@ class Plan:
     record_diagnostics: bool = True
     missing: list[str] = dataclasses.field(default_factory=list)
     report_algorithms: list[str] | None = None  # the tables' algorithms (None: all stored)
+    #: The problem groups of the exploration and diversity figures (None: every group that has
+    #: the diagnostics); the paper draws them for one dimension per suite (Figs. 5 and 6).
+    diagnostic_groups: list[str] | None = None
 
     def tasks(self) -> list[Task]:
         out: list[Task] = []
@@ -102,15 +105,17 @@ def full_plan(runs: int = PAPER_BUDGET["runs"], max_iter: int = registry.RUN_DEF
     missing = [f"algorithm {a}" for a in PAPER_ALGORITHMS + ABLATION if a not in methods]
     missing = list(dict.fromkeys(missing))
     blocks: list[tuple[list[str], list[str]]] = []
-    main_specs, ablation_specs = [], []
+    main_specs, ablation_specs, diagnostic_specs = [], [], []
     if av["cec2017"]:
         main_specs += ["cec2017:all:30", "cec2017:all:50", "cec2017:all:100"]
         ablation_specs.append("cec2017:all:100")
+        diagnostic_specs.append("cec2017:all:30")  # Figs. 5 and 6: CEC2017 at D = 30 ...
     else:
         missing.append("CEC2017")
     if av["cec2022"]:
         main_specs += ["cec2022:all:10", "cec2022:all:20"]
         ablation_specs.append("cec2022:all:20")
+        diagnostic_specs.append("cec2022:all:20")  # ... and CEC2022 at D = 20
     else:
         missing.append("CEC2022")
     if av["uav"]:
@@ -127,8 +132,9 @@ def full_plan(runs: int = PAPER_BUDGET["runs"], max_iter: int = registry.RUN_DEF
     blocks.append((main, main_specs))
     if ablation_specs and len(ablation) > 2:
         blocks.append((ablation, ablation_specs))
+    groups = [problem_info(expand_problems(spec)[0]).group for spec in diagnostic_specs]
     return Plan("full", blocks, runs, max_iter=max_iter, base_seed=base_seed, missing=missing,
-                report_algorithms=main)
+                report_algorithms=main, diagnostic_groups=groups or None)
 
 
 #: The figure kinds :func:`write_figures` draws, in order (``miso-cpp plot --kind`` takes these names).
@@ -138,8 +144,12 @@ FIGURE_KINDS = ("convergence", "box", "friedman", "sankey", "radar", "exploratio
 
 def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[str] | None = None,
                   kinds: Sequence[str] | None = None, report_algorithms: Sequence[str] | None = None,
-                  log: Callable[[str], None] | None = None, workers: int | None = None) -> list[Path]:
+                  log: Callable[[str], None] | None = None, workers: int | None = None,
+                  diagnostic_groups: Sequence[str] | None = None) -> list[Path]:
     """Every figure that applies to the runs in ``df``; returns the files written.
+
+    ``diagnostic_groups`` limits the exploration and diversity figures to these problem groups
+    (``"cec2017 D=30"``; default: every group; a plan's :attr:`Plan.diagnostic_groups`).
 
     ``log`` gets a line per figure kind as it is finished (its files and seconds), and one per figure
     kind that does not apply to these runs. The figures are independent, so ``workers`` processes draw
@@ -148,7 +158,6 @@ def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[st
     import time
 
     from . import plots, stats
-    from .grid import problem_info
     from .suites import is_application
 
     log = log or (lambda s: None)
@@ -166,6 +175,8 @@ def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[st
         groups.setdefault(problem_info(k).group, []).append(k)
     suite_groups = {g: ks for g, ks in groups.items() if not is_application(problem_info(ks[0]))}
     apps = [k for g, ks in groups.items() if is_application(problem_info(ks[0])) for k in ks]
+    diagnostic_suite_groups = {g: ks for g, ks in suite_groups.items()
+                               if diagnostic_groups is None or g in set(diagnostic_groups)}
 
     def slug(s: str) -> str:
         return "".join(c if c.isalnum() else "_" for c in s).strip("_").lower()
@@ -209,11 +220,11 @@ def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[st
             if len(apps) >= 3:
                 jobs.append((kind, "radar_applications", lambda st: plots.radar(main, apps)))
         elif kind == "exploration":
-            for g, ks in suite_groups.items():
+            for g, ks in diagnostic_suite_groups.items():
                 jobs.append((kind, f"exploration_{slug(g)}",
                              lambda st, ks=ks: plots.exploration(st, df, registry.REFERENCE, ks)))
         elif kind == "diversity":
-            for g, ks in suite_groups.items():
+            for g, ks in diagnostic_suite_groups.items():
                 jobs.append((kind, f"diversity_{slug(g)}",
                              lambda st, ks=ks: plots.diversity(st, df, (registry.BASELINE, registry.REFERENCE), ks)))
         elif kind == "ablation":
@@ -385,6 +396,7 @@ def reproduce(plan: Plan, out_dir: str | Path, *, executor: str = "auto", worker
         files: list[Path] = []
         if figures:
             files = write_figures(store, df, out / "figures", formats, report_algorithms=plan.report_algorithms,
-                                  log=lambda s: print(s, file=stream, flush=True), workers=workers)
+                                  log=lambda s: print(s, file=stream, flush=True), workers=workers,
+                                  diagnostic_groups=plan.diagnostic_groups)
             print(f"figures: {len(files)} files in {out / 'figures'}", file=stream)
         return {"summary": summary, "tables": built, "figures": files, "expected": len(keys)}
