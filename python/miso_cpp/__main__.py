@@ -189,6 +189,15 @@ def _cmd_list() -> int:
 
 
 def _cmd_run(a: argparse.Namespace) -> int:
+    _, s = run_command(a)
+    print(f"{s['total']} runs in the grid: {s['skipped']} already stored, {s['ran']} ran, {s['stored']} stored in {a.db}")
+    return 0
+
+
+def run_command(a: argparse.Namespace, on_result=None):
+    """``miso-cpp run`` from its parsed options (``build_parser().parse_args(["run", ...])``): the grid's
+    tasks and the :func:`~miso_cpp.experiments.run_grid` summary. Presets (``miso-cpp uav``) run through
+    here; ``on_result`` gets each run's record once it is stored."""
     from .experiments import make_grid, run_grid
 
     params = None
@@ -205,9 +214,8 @@ def _cmd_run(a: argparse.Namespace) -> int:
                       constraint_handling=a.constraint_handling, record_diagnostics=a.diagnostics)
     _INTERRUPT_NOTE[0] = f"finished runs are stored in {a.db}; the same command resumes the grid"
     s = run_grid(tasks, a.db, executor=a.executor, workers=a.workers, scheduler=a.scheduler,
-                 progress=not a.no_progress, validate=True)
-    print(f"{s['total']} runs in the grid: {s['skipped']} already stored, {s['ran']} ran, {s['stored']} stored in {a.db}")
-    return 0
+                 progress=not a.no_progress, on_result=on_result, validate=True)
+    return tasks, s
 
 
 #: What to tell the user on Ctrl-C (set by the command that runs).

@@ -32,6 +32,7 @@ import miso_cpp
 from miso_cpp import _core, parallel
 from miso_cpp.__main__ import main
 from miso_cpp.experiments import ResultStore
+from miso_cpp.experiments.store import SCHEMA_VERSION
 from worker_objectives import (CannotBeUnpickled, crashes_in_native_code, exits_at_once, killed_by_a_signal,
                                logs_its_pid, returns, rosen)
 
@@ -472,7 +473,7 @@ def test_a_new_store_opened_by_many_at_once_is_created_once(tmp_path):
             t.join()
         assert not errors, errors
         con = sqlite3.connect(path)
-        assert con.execute("SELECT value FROM meta WHERE name='schema_version'").fetchall() == [("1",)]
+        assert con.execute("SELECT value FROM meta WHERE name='schema_version'").fetchall() == [(str(SCHEMA_VERSION),)]
         con.close()
 
 

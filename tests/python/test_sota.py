@@ -12,15 +12,20 @@ import miso_cpp  # noqa: E402
 from miso_cpp.__main__ import main  # noqa: E402
 from miso_cpp.experiments import sota  # noqa: E402
 from miso_cpp.experiments.store import ResultStore  # noqa: E402
+from miso_cpp.experiments.suites import get_suite  # noqa: E402
 
 
 def test_budgets_are_the_protocols_own():
-    assert sota.competition_budget("cec2017", 10) == 100_000
-    assert sota.competition_budget("cec2017", 50) == 500_000
-    assert sota.competition_budget("cec2022", 10) == 200_000
-    assert sota.competition_budget("cec2022", 20) == 1_000_000
+    # The competitions' budgets are the suites' own (Suite.competition_budget).
+    assert get_suite("cec2017").competition_budget(10) == 100_000
+    assert get_suite("cec2017").competition_budget(50) == 500_000
+    assert get_suite("cec2022").competition_budget(10) == 200_000
+    assert get_suite("cec2022").competition_budget(20) == 1_000_000
     with pytest.raises(ValueError, match="no competition budget for cec2022 at D = 30"):
-        sota.competition_budget("cec2022", 30)
+        get_suite("cec2022").competition_budget(30)
+    with pytest.raises(ValueError, match="no competition budget for engineering at D = 4"):
+        get_suite("engineering").competition_budget(4)
+    assert sota.SotaBlock("competition", "cec2017", 30).budget()["max_evals"] == 300_000
     assert sota.SotaBlock("equal", "cec2017", 30).budget() == {"pop_size": 30, "max_iter": 0, "max_evals": 15030}
     assert sota.SotaBlock("paper", "cec2022", 20).budget()["max_iter"] == 500
     with pytest.raises(ValueError, match="unknown protocol 'fast'"):

@@ -1,5 +1,5 @@
-"""The Table 17 pipeline (seeds, statistics, files, figures, CLI), driven by a tiny stand-in optimizer
-so it runs in a second; the real optimizers are exercised when miso_cpp.minimize exists."""
+"""The Table 17 pipeline (seeds, statistics, files, figures, CLI) with the real optimizers at tiny
+budgets, and ``miso-cpp uav`` as a preset of ``miso-cpp run``."""
 
 from __future__ import annotations
 
@@ -7,34 +7,21 @@ import csv
 import json
 
 import numpy as np
+import pandas.testing as pandas_testing
 import pytest
 from scipy import stats
-from scipy.optimize import OptimizeResult
 
 import miso_cpp
+from miso_cpp.experiments.grid import run_seed
+from miso_cpp.experiments.reproduce import QUICK_RUNS
+from miso_cpp.optimize import _initial_points
+from miso_cpp.registry import PAPER_ALGORITHMS
 from miso_cpp.uav import experiment, paper_problem
 from miso_cpp.uav.experiment import MethodResult, run_seeds, run_table17, summarize
 
 import matplotlib  # noqa: F401
 
-
-def local_search(problem, method, pop_size, max_iter, seed, init=None, **_):
-    """A seeded (1+pop) local search standing in for miso_cpp.minimize; `method` sets its step."""
-    rng = np.random.default_rng(seed)
-    lo, hi = problem.lower, problem.upper
-    X = np.array(init) if init is not None else lo + (hi - lo) * rng.random((pop_size, lo.size))
-    f = problem.evaluate_batch(X)
-    nfev, best, history = len(X), [], []
-    x, fx = X[np.argmin(f)], f.min()
-    step = {"A": 0.05, "B": 0.01, "MISO": 0.02}.get(method, 0.03) * (hi - lo)
-    for _ in range(max_iter):
-        Y = np.clip(x + step * rng.normal(size=(pop_size, lo.size)), lo, hi)
-        fy = problem.evaluate_batch(Y)
-        nfev += pop_size
-        if fy.min() < fx:
-            x, fx = Y[np.argmin(fy)], fy.min()
-        history.append(fx)
-    return OptimizeResult(x=x, fun=fx, nfev=nfev, nit=max_iter, history={"best": np.array(history)})
+TINY = dict(runs=3, iters=10, pop=8, seed=1, executor="serial")
 
 
 def test_run_seeds_are_derived_from_one_seed():
@@ -43,30 +30,39 @@ def test_run_seeds_are_derived_from_one_seed():
     assert run_seeds(5, 6)[:4] == a  # spawning more runs keeps the first ones
 
 
-def test_pipeline_with_a_stand_in_optimizer(tmp_path):
-    table = run_table17(["A", "B", "MISO"], runs=4, iters=15, pop=8, seed=1, minimize=local_search)
-    assert table.methods == ["A", "B", "MISO"]
+def test_pipeline_with_real_optimizers(tmp_path):
+    table = run_table17(["MISO", "GWO", "SO"], **TINY)
+    assert table.methods == ["GWO", "SO", "MISO"]  # the report's order (the paper's), whatever the order given
     for res in table.results.values():
-        assert res.curves.shape == (4, 15) and np.all(np.diff(res.curves, axis=1) <= 0)
+        assert res.curves.shape == (3, 10) and np.all(np.diff(res.curves, axis=1) <= 0)
         assert np.all(res.best < 1e33)  # feasible start: every run ends feasible
-        assert np.all(res.init_nfev >= 8) and np.all(res.nfev == 8 + 15 * 8)
+        assert res.feasible.all() and np.all(res.nfev > 0)
         np.testing.assert_array_equal(res.curves[:, -1], res.best)
-        assert res.feasible.all()
-    # Same seed in run r -> the same feasible start for every method (paired comparison).
-    again = run_table17(["A"], runs=4, iters=15, pop=8, seed=1, minimize=local_search)
-    np.testing.assert_array_equal(again.results["A"].best, table.results["A"].best)
-    np.testing.assert_array_equal(again.results["A"].init_nfev, table.results["MISO"].init_nfev)
+    # Same seed in run r -> the same feasible start for every method (paired comparison) ...
+    starts = table.results["MISO"].init_nfev
+    for res in table.results.values():
+        np.testing.assert_array_equal(res.init_nfev, starts)
+    # ... and the stored count is what the sampler counted when drawing that start.
+    for r, seed in enumerate(table.seeds):
+        problem = paper_problem()
+        _initial_points("problem", problem, problem.dim, 8, seed)
+        assert starts[r] == problem.last_init_evaluations >= 8
+    # A run depends on its task only: alone, it gives the same bits.
+    again = run_table17(["GWO"], **TINY)
+    np.testing.assert_array_equal(again.results["GWO"].best, table.results["GWO"].best)
+    np.testing.assert_array_equal(again.results["GWO"].init_nfev, starts)
 
     files = table.write(tmp_path)
     rows = list(csv.DictReader(files["table"].open()))
-    assert [r["algorithm"] for r in rows] == ["A", "B", "MISO"]
-    assert all(int(r["feasible_runs"]) == 4 for r in rows)
+    assert [r["algorithm"] for r in rows] == ["GWO", "SO", "MISO"]
+    assert all(int(r["feasible_runs"]) == 3 for r in rows)
     runs = list(csv.DictReader(files["runs"].open()))
-    assert len(runs) == 12 and {int(r["seed"]) for r in runs} == set(table.seeds)
-    assert float(runs[0]["best"]) == table.results["A"].best[0]
+    assert len(runs) == 9 and {int(r["seed"]) for r in runs} == set(table.seeds)
+    assert float(runs[0]["best"]) == table.results["GWO"].best[0]
+    assert [int(r["init_nfev"]) for r in runs[:3]] == list(starts)
     cfg = json.loads(files["config"].read_text())
     assert cfg["seeds"] == table.seeds and cfg["scenario"]["name"] == "paper"
-    assert "Friedman" in table.format()
+    assert "| Algorithm" in table.table().to_markdown(120)
 
     from miso_cpp.uav.plotting import save_figures
 
@@ -75,9 +71,23 @@ def test_pipeline_with_a_stand_in_optimizer(tmp_path):
     assert all(p.stat().st_size > 10_000 for p in written)
 
 
+def test_feasible_is_the_stored_verdict_of_every_table():
+    """Under the graded penalty a run may end infeasible: table17.csv, the Markdown table and the store agree."""
+    table = run_table17(["SO", "MISO"], runs=3, iters=2, pop=8, seed=5, init="random", infeasible="graded",
+                        executor="serial")
+    stored = table.frame.groupby("algorithm")["feasible"].sum()
+    rows = {r["algorithm"]: r["feasible_runs"] for r in table.rows()}
+    assert rows == {a: int(stored[a]) for a in ("SO", "MISO")}
+    for m, res in table.results.items():
+        problem = paper_problem().__class__(table.scenario)
+        assert [bool(problem.terms(x)["feasible"]) for x in res.x] == list(res.feasible)
+    if not table.frame["feasible"].all():
+        assert "Feasible runs:" in table.table().note
+
+
 def test_random_start_records_no_init_evaluations():
-    table = run_table17(["A"], runs=2, iters=5, pop=6, seed=3, init="random", minimize=local_search)
-    assert np.all(table.results["A"].init_nfev == 0)
+    table = run_table17(["SO"], runs=2, iters=5, pop=6, seed=3, init="random", executor="serial")
+    assert np.all(table.results["SO"].init_nfev == 0)
 
 
 def test_summary_statistics_definitions():
@@ -85,7 +95,8 @@ def test_summary_statistics_definitions():
     runs = 12
     best = {"X": 230 + rng.random(runs), "Y": 300 + rng.random(runs), "MISO": 228.6 + 0.01 * rng.random(runs)}
     best["Z"] = best["MISO"] + 1e-4 * rng.normal(size=runs)
-    results = {m: MethodResult(m, b, np.zeros((runs, 4)), b[:, None], np.ones(runs), np.zeros(runs), np.zeros(runs)) for m, b in best.items()}
+    results = {m: MethodResult(m, b, np.zeros((runs, 4)), b[:, None], np.ones(runs), np.zeros(runs), np.zeros(runs),
+                               np.ones(runs, dtype=bool)) for m, b in best.items()}
     rows = {r["algorithm"]: r for r in summarize(results)}
     b = best["X"]
     assert rows["X"]["best"] == b.min() and rows["X"]["worst"] == b.max()
@@ -106,11 +117,13 @@ def test_summary_statistics_definitions():
 
 def test_bad_protocol_arguments():
     with pytest.raises(ValueError, match="runs"):
-        run_table17(["A"], runs=0, minimize=local_search)
+        run_table17(["SO"], runs=0)
     with pytest.raises(ValueError, match="pop"):
-        run_table17(["A"], pop=1, minimize=local_search)
+        run_table17(["SO"], pop=1)
     with pytest.raises(ValueError, match="init"):
-        run_table17(["A"], init="lhs", minimize=local_search)
+        run_table17(["SO"], init="lhs")
+    with pytest.raises(ValueError, match="unknown method 'NOPE'"):
+        run_table17(["NOPE"])
 
 
 def test_cli_reports_bad_input_without_a_traceback(capsys, tmp_path):
@@ -144,20 +157,41 @@ def test_cli_quick_run(tmp_path, capsys):
     assert main(["--methods", "NOPE", "--runs", "1"]) == 2
 
 
-def test_uav_command_and_run_command_give_the_same_numbers(tmp_path, capsys):
-    """``miso-cpp uav`` is a preset of ``miso-cpp run --problems uav``: same seeds, same runs."""
+def test_uav_quick_is_a_preset_of_run(tmp_path, capsys):
+    """``miso-cpp uav --quick`` and ``miso-cpp run`` on the UAV suite with the same settings store the
+    same rows, bit for bit, and print the same Table 17 (the report's application table)."""
     from miso_cpp.__main__ import main as cli
     from miso_cpp.experiments import ResultStore
 
-    common = ["--runs", "2", "--iters", "6", "--pop", "8", "--seed", "11", "--executor", "serial"]
-    assert cli(["uav", "--methods", "MISO,SO", "--out", str(tmp_path / "uav"), "--quiet", "--no-plots", *common]) == 0
-    assert cli(["run", "--algorithms", "MISO,SO", "--problems", "uav", "--db", str(tmp_path / "run.sqlite"),
-                "--no-progress", *common]) == 0
+    budget = ["--pop", "8", "--iters", "3", "--seed", "11"]
+    assert cli(["uav", "--quick", "--out", str(tmp_path / "uav"), "--quiet", "--no-plots", *budget]) == 0
+    printed = capsys.readouterr().out
+    algorithms = ",".join(m for m in PAPER_ALGORITHMS if m in miso_cpp.method_names())
+    run = ["run", "--algorithms", algorithms, "--problems", "uav", "--runs", str(QUICK_RUNS), *budget,
+           "--db", str(tmp_path / "run.sqlite"), "--no-progress"]
+    assert f"the runs of: miso-cpp {' '.join(run[:-3])} --db {tmp_path / 'uav' / 'runs.sqlite'}" in printed
+    assert cli(run) == 0  # run's own default executor (processes for UAV), uav's serial: the same bits
     capsys.readouterr()
-    with ResultStore(tmp_path / "run.sqlite") as db:
-        df = db.runs()
-    ours = {(r["algorithm"], int(r["run"])): (float(r["best"]), int(r["seed"]))
-            for r in csv.DictReader((tmp_path / "uav" / "runs.csv").open())}
-    theirs = {(r.algorithm, int(r.run)): (float(r.fun), int(r.seed)) for r in df.itertuples()}
-    assert len(ours) == 4 and ours == theirs
-    assert {s for _, s in ours.values()} == set(run_seeds(11, 2))
+
+    def rows(path):
+        with ResultStore(path, readonly=True) as db:
+            df = db.runs()
+            curves = db.curves(df["id"])  # in the rows' order (problem, algorithm, run), not the runs' finish order
+            return (df.drop(columns=["id", "wall_time", "cpu_time", "finished_at"]),
+                    [(curves[i][0].tobytes(), curves[i][1].tobytes()) for i in df["id"]])
+
+    ours, ours_curves = rows(tmp_path / "uav" / "runs.sqlite")
+    theirs, theirs_curves = rows(tmp_path / "run.sqlite")
+    assert len(ours) == QUICK_RUNS * len(algorithms.split(","))
+    assert (ours["init_nfev"] > 0).all()
+    assert [x.hex() for x in ours["fun"]] == [x.hex() for x in theirs["fun"]]
+    pandas_testing.assert_frame_equal(ours, theirs, check_exact=True)
+    assert ours_curves == theirs_curves
+    assert {int(s) for s in ours["seed"]} == set(run_seeds(11, QUICK_RUNS))
+
+    assert cli(["report", "--db", str(tmp_path / "run.sqlite")]) == 0
+    report = capsys.readouterr().out
+    table = printed[printed.index("**Results on uav"):]
+    table = table[:table.index("results written to")].rstrip("\n") + "\n"
+    assert table in report
+    assert max(len(line) for line in table.splitlines()) <= 120

@@ -194,7 +194,7 @@ def run_task(task: Task, minimize: Callable[..., Any] | None = None,
         "error": None if optimum is None else fun - optimum,
         "x": np.asarray(res.x, dtype=float).tolist(),
         "nfev": int(res.nfev),
-        "init_nfev": init_nfev,  # evaluations of the problem's own start (not in the store)
+        "init_nfev": init_nfev,  # evaluations of the problem's own start (not in nfev)
         "nit": int(res.nit),
         "status": int(res.status),
         "message": str(res.message),

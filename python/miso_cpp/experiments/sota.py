@@ -10,7 +10,8 @@ every method under three protocols:
 ``equal``
     every method exactly 15 030 evaluations (SO's and MISO's cost under the paper's protocol);
 ``competition``
-    the competitions' own budgets: CEC2017 10 000·D, CEC2022 200 000 (D = 10) and 1 000 000 (D = 20).
+    the competitions' own budgets, as each suite states them (``Suite.competition_budget``): CEC2017
+    10 000·D, CEC2022 200 000 (D = 10) and 1 000 000 (D = 20).
 
 Each (protocol, suite, D) is one :class:`~miso_cpp.experiments.reproduce.Plan` with its own results store
 under ``out/<protocol>/<suite>_d<D>/`` (so tables never mix budgets), reproduced with the common pipeline.
@@ -30,6 +31,7 @@ from typing import Any
 from .. import registry
 from .grid import BASE_SEED
 from .reproduce import Plan
+from .suites import get_suite
 
 __all__ = ["PAPER_BEST", "PROTOCOLS", "SOTA_ALGORITHMS", "SotaBlock", "parse_blocks", "sota_algorithms",
            "sota_blocks", "reproduce_sota"]
@@ -52,18 +54,6 @@ def sota_algorithms() -> list[str]:
     names = miso_cpp.method_names()
     wanted = list(PAPER_BEST) + list(SOTA_ALGORITHMS) + [n for n in names if n.startswith("nlopt:")]
     return [a for a in dict.fromkeys(wanted) if a in names]
-
-
-def competition_budget(suite: str, dim: int) -> int:
-    """The competition's evaluation budget for ``suite`` at dimension ``dim``."""
-    if suite == "cec2017":
-        return 10_000 * dim
-    if suite == "cec2022":
-        if dim == 10:
-            return 200_000
-        if dim == 20:
-            return 1_000_000
-    raise ValueError(f"no competition budget for {suite} at D = {dim}")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -92,7 +82,7 @@ class SotaBlock:
         if self.protocol == "equal":
             return {"pop_size": 30, "max_iter": 0, "max_evals": EQUAL_EVALS}
         if self.protocol == "competition":
-            return {"pop_size": 30, "max_iter": 0, "max_evals": competition_budget(self.suite, self.dim)}
+            return {"pop_size": 30, "max_iter": 0, "max_evals": get_suite(self.suite).competition_budget(self.dim)}
         raise ValueError(f"unknown protocol {self.protocol!r}; expected one of {', '.join(PROTOCOLS)}")
 
     def plan(self, algorithms: Sequence[str], runs: int, base_seed: int) -> Plan:

@@ -5,6 +5,11 @@ diagnostics), in WAL mode with synchronous=FULL, so a process killed at any mome
 included) loses only the runs that had not finished and leaves the file consistent. The unique
 ``key`` (algorithm, parameters, problem, budget, run index, base seed) makes a re-run skip
 finished runs. Only the process that collects results writes; workers never touch the file.
+
+Schema version 2 added ``init_nfev`` (the evaluations of a problem's own start, such as the UAV
+suite's feasible-path sampler, which the run's ``nfev`` does not include). A version-1 store is
+upgraded when it is opened for writing; its earlier runs keep ``init_nfev`` NULL (not recorded),
+and a version-1 store opened read-only reads as NULL there too.
 """
 
 from __future__ import annotations
@@ -21,7 +26,7 @@ import numpy as np
 
 __all__ = ["ResultStore", "RUN_COLUMNS"]
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (name TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -54,7 +59,8 @@ CREATE TABLE IF NOT EXISTS runs (
     wall_time REAL NOT NULL,
     cpu_time REAL NOT NULL,
     version TEXT NOT NULL,
-    finished_at TEXT NOT NULL DEFAULT (datetime('now'))
+    finished_at TEXT NOT NULL DEFAULT (datetime('now')),
+    init_nfev INTEGER
 );
 CREATE TABLE IF NOT EXISTS curves (
     run_id INTEGER PRIMARY KEY REFERENCES runs(id) ON DELETE CASCADE,
@@ -74,8 +80,10 @@ CREATE INDEX IF NOT EXISTS runs_problem ON runs(problem, algorithm);
 RUN_COLUMNS = (
     "id", "algorithm", "params", "problem", "suite", "func", "dim", "pop_size", "max_iter", "max_evals",
     "constraint_handling", "run", "base_seed", "seed", "fun", "optimum", "error", "x", "nfev", "nit", "status",
-    "message", "feasible", "violation", "wall_time", "cpu_time", "version", "finished_at",
+    "message", "feasible", "violation", "wall_time", "cpu_time", "version", "finished_at", "init_nfev",
 )
+#: The columns added after schema version 1 (a version-1 store lacks them).
+_ADDED_COLUMNS = {"init_nfev": "INTEGER"}
 
 
 def _blob(a: np.ndarray) -> bytes:
@@ -113,6 +121,7 @@ class ResultStore:
     def __init__(self, path: str | Path, *, readonly: bool = False) -> None:
         self.path = Path(path)
         self.readonly = bool(readonly)
+        self._missing: set[str] = set()  # columns a read-only version-1 store lacks
         if self.path.is_dir():
             raise ValueError(f"results store path is a directory: {self.path}")
         if readonly:
@@ -198,7 +207,7 @@ class ResultStore:
         else:
             columns = {r[1] for r in self._db.execute("PRAGMA table_info(runs)")}
             meta_columns = {r[1] for r in self._db.execute("PRAGMA table_info(meta)")}
-            if not set(RUN_COLUMNS) <= columns or not {"name", "value"} <= meta_columns:
+            if not set(RUN_COLUMNS) - set(_ADDED_COLUMNS) <= columns or not {"name", "value"} <= meta_columns:
                 problem = "its tables runs and meta do not have the columns of a results store"
         if problem is not None:
             raise ValueError(f"{self.path} is an SQLite database but not a results store ({problem}); "
@@ -211,8 +220,29 @@ class ResultStore:
         row = self._db.execute("SELECT value FROM meta WHERE name='schema_version'").fetchone()
         if row is None:
             raise ValueError(f"{self.path} is not a results store (no schema version)")
-        if int(row[0]) != SCHEMA_VERSION:
+        if int(row[0]) == 1:
+            self._upgrade_from_1()
+        elif int(row[0]) != SCHEMA_VERSION:
             raise ValueError(f"{self.path} has schema version {row[0]}, this library writes {SCHEMA_VERSION}")
+
+    def _upgrade_from_1(self) -> None:
+        """Add the columns of version 2 (left NULL for the runs already stored); read-only, read them as NULL."""
+        if self.readonly:
+            self._missing = set(_ADDED_COLUMNS)
+            return
+        db = self._db
+        db.execute("BEGIN IMMEDIATE")
+        try:
+            # Another process may have upgraded it meanwhile.
+            columns = {r[1] for r in db.execute("PRAGMA table_info(runs)")}
+            for name, kind in _ADDED_COLUMNS.items():
+                if name not in columns:
+                    db.execute(f"ALTER TABLE runs ADD COLUMN {name} {kind}")
+            db.execute("UPDATE meta SET value = ? WHERE name = 'schema_version'", (str(SCHEMA_VERSION),))
+            db.execute("COMMIT")
+        except BaseException:
+            db.execute("ROLLBACK")
+            raise
 
     @contextlib.contextmanager
     def _errors(self) -> Iterator[None]:
@@ -261,8 +291,8 @@ class ResultStore:
             cur.execute(
                 "INSERT OR IGNORE INTO runs (key, algorithm, params, problem, suite, func, dim, pop_size, max_iter,"
                 " max_evals, constraint_handling, run, base_seed, seed, fun, optimum, error, x, nfev, nit, status,"
-                " message, feasible, violation, wall_time, cpu_time, version)"
-                " VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
+                " message, feasible, violation, wall_time, cpu_time, version, init_nfev)"
+                " VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
                 (
                     rec["key"], rec["algorithm"], rec["params"], rec["problem"], rec["suite"], rec["func"],
                     int(rec["dim"]), int(rec["pop_size"]), int(rec["max_iter"]), int(rec["max_evals"]),
@@ -272,7 +302,7 @@ class ResultStore:
                     None if rec["error"] is None else _real(rec["error"]),
                     json.dumps([float(v) for v in rec["x"]]), int(rec["nfev"]), int(rec["nit"]), int(rec["status"]),
                     rec["message"], int(bool(rec["feasible"])), float(rec["violation"]), float(rec["wall_time"]),
-                    float(rec["cpu_time"]), rec["version"],
+                    float(rec["cpu_time"]), rec["version"], int(rec.get("init_nfev", 0)),
                 ),
             )
             if cur.rowcount == 0:
@@ -315,7 +345,7 @@ class ResultStore:
         """The runs as a pandas DataFrame (one row per run; ``x`` as a list)."""
         import pandas as pd
 
-        sql = f"SELECT {', '.join(RUN_COLUMNS)} FROM runs"
+        sql = f"SELECT {', '.join(f'NULL AS {c}' if c in self._missing else c for c in RUN_COLUMNS)} FROM runs"
         if where:
             sql += f" WHERE {where}"
         sql += " ORDER BY problem, algorithm, run"

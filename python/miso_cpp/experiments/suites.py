@@ -63,6 +63,11 @@ class ProblemInfo:
         """Sort key inside a group (the function number, or the paper's order)."""
         return get_suite(self.suite).order(self)
 
+    @property
+    def paper_table(self) -> int | None:
+        """The paper's table of this problem when it has one of its own (Tables 17-23), else None."""
+        return get_suite(self.suite).paper_table(self)
+
 
 class Suite:
     """One benchmark suite. Subclasses set ``name`` and implement expand, info and build."""
@@ -100,6 +105,17 @@ class Suite:
 
     def order(self, info: ProblemInfo) -> int:
         return 0
+
+    def paper_table(self, info: ProblemInfo) -> int | None:
+        """The paper's table of an application problem (``reference_tables[func]``); the report
+        prints the application tables in this order, the problems the paper has not after them."""
+        number = self.reference_tables.get(info.func)
+        return number if isinstance(number, int) else None
+
+    def competition_budget(self, dim: int) -> int:
+        """The evaluations one run gets at dimension ``dim`` under the suite's own competition
+        (``reproduce --sota``'s competition protocol); a ValueError when it defines none."""
+        raise ValueError(f"no competition budget for {self.name} at D = {dim}")
 
     def describe(self) -> str:
         """The line ``miso-cpp list`` prints."""
@@ -211,10 +227,21 @@ class CECSuite(Suite):
     """``cecYYYY:FUNCS:DIMS``: functions and dimensions as lists or ranges; ``all`` = every function
     with official data at that dimension."""
 
-    def __init__(self, name: str, reference_tables: dict[str, Any]) -> None:
+    def __init__(self, name: str, reference_tables: dict[str, Any], *, competition_evals: dict[int, int] | None = None,
+                 competition_evals_per_dim: int | None = None) -> None:
         self.name = name
         self.reference_tables = reference_tables
         self.usage = f"{name}:FUNCS:DIMS"
+        # The competition's rules: a budget per dimension (CEC2022), or a multiple of D (CEC2017).
+        self.competition_evals = dict(competition_evals or {})
+        self.competition_evals_per_dim = competition_evals_per_dim
+
+    def competition_budget(self, dim: int) -> int:
+        if dim in self.competition_evals:
+            return self.competition_evals[dim]
+        if self.competition_evals_per_dim is not None and not self.competition_evals:
+            return self.competition_evals_per_dim * dim
+        return super().competition_budget(dim)
 
     def expand(self, spec: str, args: list[str]) -> list[str]:
         if len(args) != 2:
@@ -331,8 +358,10 @@ class ClassicSuite(Suite):
         return f"{self.usage}   ({', '.join(classic_names())})"
 
 
-register(CECSuite("cec2017", {"cec2017 D=30": (4, 9), "cec2017 D=50": (5, 10), "cec2017 D=100": (6, 11)}))
-register(CECSuite("cec2022", {"cec2022 D=10": (7, 12), "cec2022 D=20": (8, 13)}))
+register(CECSuite("cec2017", {"cec2017 D=30": (4, 9), "cec2017 D=50": (5, 10), "cec2017 D=100": (6, 11)},
+                  competition_evals_per_dim=10_000))
+register(CECSuite("cec2022", {"cec2022 D=10": (7, 12), "cec2022 D=20": (8, 13)},
+                  competition_evals={10: 200_000, 20: 1_000_000}))
 register(EngineeringSuite())
 register_module("uav", "miso_cpp.uav.suite")
 register(ClassicSuite())

@@ -28,7 +28,7 @@ import numpy as np
 
 from .. import registry
 from . import stats
-from .grid import ENGINEERING_ORDER, PAPER_BUDGET, problem_info
+from .grid import PAPER_BUDGET, problem_info
 from .suites import is_application, reference_tables
 
 __all__ = [
@@ -411,10 +411,16 @@ def application_table(df: Any, problem: str, reference: str | None) -> Table:
     note = ""
     if not bool(np.all(feas.to_numpy() == 1.0)):
         note = "Feasible runs: " + ", ".join(f"{a} {feas[a]:.0%}" for a in algs) + "."
-    no = reference_tables().get(problem_info(problem).func)
+    runs = sub.groupby("algorithm").size()
+    if reference is not None and reference in algs and len(algs) > 1:
+        n1, n2 = int(runs[reference]), int(runs.drop(reference).max())
+        if stats.ranksum_floor(n1, n2) >= stats.ALPHA:
+            note += ((" " if note else "") + f"Wilcoxon against {reference}: at {n1} runs against {n2} the smallest "
+                     f"p the rank-sum test can give is {stats.ranksum_floor(n1, n2):.3f}, not below {stats.ALPHA}, "
+                     f"so no difference can be significant (that needs at least {stats.ranksum_min_runs()} runs).")
+    no = problem_info(problem).paper_table
     paper_no = _paper_ref(f"paper Table {no}", paper_protocol(sub)) if no else ""
-    return Table(f"problem_{_slug(problem)}", f"Results on {problem}{paper_no}, "
-                 f"{runs_text(sub.groupby('algorithm').size())}", cells, bold, note)
+    return Table(f"problem_{_slug(problem)}", f"Results on {problem}{paper_no}, {runs_text(runs)}", cells, bold, note)
 
 
 def _pd():
@@ -453,8 +459,8 @@ def build_report(df: Any, reference: str | None = registry.REFERENCE) -> list[Ta
     if tt is not None:
         tables.append(tt)
     apps = [k for k, i in infos.items() if is_application(i)]
-    order = ["uav"] + [f"engineering:{n}" for n in ENGINEERING_ORDER]
-    apps.sort(key=lambda k: (order.index(k) if k in order else len(order), k))
+    # In the paper's order (its table numbers, as the suites state them), then the problems it lacks.
+    apps.sort(key=lambda k: (infos[k].paper_table is None, infos[k].paper_table or 0, k))
     for k in apps:
         tables.append(application_table(df, k, reference))
     return tables

@@ -1,5 +1,10 @@
 """``python -m miso_cpp uav``: the paper's Table 17 experiment on the UAV path-planning problem.
 
+A preset of ``miso-cpp run``: the options become a ``run`` command line (:func:`run_argv`) on the
+UAV suite's problem key, run by the same code (``miso_cpp.__main__.run_command``) into
+``--out/runs.sqlite`` (a temporary store without ``--out``); Table 17 is then the report's
+application table of those runs, and the files and figures are written from the store.
+
 Examples::
 
     python -m miso_cpp uav                                  # the full protocol, every method
@@ -21,8 +26,9 @@ from ..experiments.reproduce import QUICK_RUNS
 from ..experiments.runner import EXECUTORS
 from ..experiments.tables import TERMINAL_WIDTH
 from ..registry import PAPER_ALGORITHMS, REFERENCE
+from .suite import uav_key
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "run_argv"]
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -61,42 +67,6 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def markdown_table(table: Any, width: int | None = TERMINAL_WIDTH) -> str:
-    """Table 17 in Markdown through the reproduction's table code (:class:`~miso_cpp.experiments.tables.Table`):
-    the numbers as every other table prints them, the best of each column bold, at most ``width``
-    characters wide (``None``: one table however wide)."""
-    import pandas as pd
-
-    from ..experiments import stats, tables
-
-    rows = table.rows()
-    if not rows:
-        raise ValueError("the UAV table has no algorithm")
-    index = pd.Index([r["algorithm"] for r in rows], name="Algorithm")
-    cells = pd.DataFrame({
-        "Best": [r["best"] for r in rows], "Median": [r["median"] for r in rows], "Worst": [r["worst"] for r in rows],
-        "Ave": [r["ave"] for r in rows], "Std": [r["std"] for r in rows],
-        "Friedman": [f"{r['friedman_mean_rank']:.2f}" for r in rows], "Rank": [r["friedman_rank"] for r in rows],
-        "Wilcoxon p": [r["wilcoxon_p"] for r in rows], "W": [r["wilcoxon"] for r in rows],
-        "Feasible": [r["feasible_runs"] for r in rows]}, index=index, dtype=object)
-    bold = pd.DataFrame(False, index=index, columns=cells.columns)
-    for c in ("Best", "Median", "Worst", "Ave", "Std"):
-        v = cells[c].astype(float)
-        bold[c] = v == v.min()
-    bold["Rank"] = cells["Rank"].astype(int) == 1
-    runs = len(table.seeds)
-    note = (f"{tables.runs_text([runs])}. Friedman: mean rank over the runs as blocks; W: rank-sum test against "
-            f"{table.reference} ((+) it is significantly better, (-) worse, (=) neither); Feasible: runs ending "
-            "feasible.")
-    if table.reference in table.results and runs and stats.ranksum_floor(runs, runs) >= table.alpha:
-        note += (f" At {runs} runs against {runs} the smallest p the rank-sum test can give is "
-                 f"{stats.ranksum_floor(runs, runs):.3f}, not below {table.alpha}: no difference can be significant "
-                 f"(that needs at least {stats.ranksum_min_runs(table.alpha)} runs).")
-    t = tables.Table("uav_table17", f"UAV path planning ({table.scenario.name}), Table 17 of the paper", cells, bold,
-                     note)
-    return t.to_markdown(width)
-
-
 def _scenario(spec: str):
     from . import scenario as scen
 
@@ -121,6 +91,20 @@ def _out_dir(path: str) -> Path:
     return out
 
 
+def run_argv(args: argparse.Namespace, methods: Optional[Sequence[str]], db: str | Path) -> List[str]:
+    """The ``miso-cpp run`` command line that makes this experiment's runs (``args``: parsed options
+    of this command, ``--runs`` resolved; ``methods`` None: the built-in ones, as ``run --algorithms all``)."""
+    argv = ["run", "--algorithms", ",".join(methods) if methods else "all",
+            "--problems", uav_key(args.scenario, args.init, args.infeasible),
+            "--runs", str(args.runs), "--pop", str(args.pop), "--iters", str(args.iters), "--seed", str(args.seed),
+            "--db", str(db), "--executor", args.executor]
+    if args.workers is not None:
+        argv += ["--workers", str(args.workers)]
+    if args.quiet:
+        argv.append("--no-progress")
+    return argv
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     args = build_parser().parse_args(list(argv) if argv is not None else None)
     if args.runs is None:
@@ -130,8 +114,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     out = None
     try:
         import csv
+        import tempfile
 
-        from .experiment import run_table17, runs_csv_header
+        import miso_cpp
+        from .. import __main__ as cli
+        from ..experiments.store import ResultStore
+        from .experiment import collect, record_row, runs_csv_header
         from .scenario import save_scenario
 
         sc = _scenario(args.scenario)
@@ -156,30 +144,39 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         if args.methods:
             methods = [m.strip() for m in args.methods.split(",") if m.strip()]
         elif args.quick:
-            import miso_cpp
-
             methods = [m for m in PAPER_ALGORITHMS if m in miso_cpp.method_names()]
         progress = None if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
         on_run = None
         if out is not None:
             # Each finished run goes to runs.csv at once: an interrupted experiment keeps its runs.
-            def on_run(row: List[object]) -> None:
+            def on_run(rec: dict) -> None:
                 nonlocal runs_file, writer
                 if runs_file is None:
                     runs_file = (out / "runs.csv").open("w", newline="")
                     writer = csv.writer(runs_file)
                     writer.writerow(runs_csv_header(2 * sc.n_nodes))
-                writer.writerow(row)
+                writer.writerow(record_row(rec))
                 runs_file.flush()
 
-        if args.workers is not None and args.workers < 1:
-            raise ValueError(f"--workers must be >= 1, got {args.workers}")
-        # With --out the runs go to out/runs.sqlite (the same store miso-cpp run writes), so the
-        # same command resumes an interrupted experiment.
-        table = run_table17(methods, runs=args.runs, iters=args.iters, pop=args.pop, seed=args.seed, init=args.init,
-                            scenario=args.scenario, infeasible=args.infeasible, reference=args.reference,
-                            progress=progress, on_run=on_run, store=None if out is None else out / "runs.sqlite",
-                            executor=args.executor, workers=args.workers)
+        if args.reference is not None and args.reference.lower() == "none":
+            args.reference = None
+        # With --out the runs go to out/runs.sqlite (the store miso-cpp run writes), so the same
+        # command resumes an interrupted experiment.
+        tmp = tempfile.TemporaryDirectory(prefix="miso-uav-") if out is None else None
+        db = Path(tmp.name) / "runs.sqlite" if tmp is not None else out / "runs.sqlite"
+        try:
+            run = run_argv(args, methods, db)
+            a = cli.build_parser().parse_args(run)
+            cli._load_plugins(a)
+            if args.reference is not None and args.reference not in miso_cpp.method_names():
+                raise ValueError(f"--reference: unknown method {args.reference!r}; "
+                                 f"available: {', '.join(miso_cpp.method_names())}")
+            tasks, _ = cli.run_command(a, on_result=on_run)
+            with ResultStore(db, readonly=True) as store:
+                table = collect(store, tasks, reference=args.reference, progress=progress)
+        finally:
+            if tmp is not None:
+                tmp.cleanup()
     except (ValueError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -194,7 +191,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     cfg = table.config
     print(f"UAV path planning ({sc.name}): {cfg['runs']} runs, N = {cfg['pop']}, T = {cfg['iters']}, "
           f"{cfg['init']} start, {sc.infeasible} penalty, base seed {cfg['seed']}")
-    print(markdown_table(table, args.width or None))
+    if out is not None:
+        print("the runs of: miso-cpp " + " ".join(run))
+    print(table.table().to_markdown(args.width or None))
     if out is not None:
         try:
             files = table.write(out)

@@ -2,8 +2,11 @@
 
 The experiment is a preset of the common pipeline (``experiments``: grid, runner, store, stats):
 its runs are the tasks of ``make_grid(methods, uav_key(...))``, so run r gets the seed
-``experiments.grid.run_seed(seed, key, r)`` whichever command makes it, and ``miso-cpp uav`` and
-``miso-cpp run --problems uav`` store the same runs under the same keys.  Every algorithm gets
+``experiments.grid.run_seed(seed, key, r)`` whichever command makes it, and ``miso-cpp uav`` (a
+preset of ``miso-cpp run``) and ``miso-cpp run --problems uav`` store the same runs under the same
+keys.  :func:`collect` reads a grid's runs back from the store (costs, points, curves, the start's
+evaluations and feasibility as stored) and :meth:`Table17.table` is the report's application table
+(``experiments.tables.application_table``).  Every algorithm gets
 the same seed (and, with the feasible start, the same initial population) in run r, so the
 comparison is paired.  Statistics (docs/uav.md), computed by ``experiments.stats``:
 
@@ -12,6 +15,8 @@ comparison is paired.  Statistics (docs/uav.md), computed by ``experiments.stats
 - Friedman rank (``stats.friedman_runs``): in each run the algorithms' final costs are ranked with
   ``scipy.stats.rankdata`` (ties share the average rank); the mean over the runs is the Friedman
   mean rank, and the "Friedman ranking" column is the order of those means (1 = best).
+- Feasible: the store's ``feasible`` column (the problem's own verdict on the returned path, the
+  one every table uses).
 - Wilcoxon: the rank-sum test of the reproduction tables (``experiments.stats.ranksum_test``:
   ``scipy.stats.mannwhitneyu``, two-sided, asymptotic with continuity correction, which reproduces the
   paper's printed p-values) of each algorithm's final costs against the reference algorithm's (MISO);
@@ -22,25 +27,24 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Optional, Sequence
 
 import numpy as np
-from scipy.optimize import OptimizeResult
 
-from ..experiments import stats
-from ..experiments.grid import BASE_SEED, PAPER_BUDGET, Task, make_grid, make_problem, run_seed
-from ..experiments.runner import run_grid, run_task
+from ..experiments import stats, tables
+from ..experiments.grid import BASE_SEED, PAPER_BUDGET, Task, make_grid, run_seed
+from ..experiments.runner import run_grid
 from ..experiments.store import ResultStore
-from ..optimize import _initial_points
 from .. import registry
 from .model import PathProblem
 from .scenario import PRESETS, Scenario
 from .suite import scenario_of, uav_key
 
-__all__ = ["PAPER_ORDER", "MethodResult", "Table17", "run_table17", "available_methods", "summarize"]
+__all__ = ["PAPER_ORDER", "MethodResult", "Table17", "collect", "run_table17", "available_methods", "summarize"]
 
 #: Table 17's row order; methods not listed follow in the order ``miso_cpp.methods()`` gives.
 PAPER_ORDER = registry.PAPER_ORDER
@@ -69,9 +73,9 @@ class MethodResult:
     x: np.ndarray  # (runs, dim) final best decision vector
     curves: np.ndarray  # (runs, iters) best cost so far after each iteration
     nfev: np.ndarray  # (runs,) evaluations made by the optimizer
-    init_nfev: np.ndarray  # (runs,) candidate paths tested by the feasible-start sampler
+    init_nfev: np.ndarray  # (runs,) candidate paths tested by the feasible-start sampler (NaN: not recorded)
     seconds: np.ndarray  # (runs,) wall time of each run
-    feasible: Optional[np.ndarray] = None  # (runs,) final path feasible (matters under the graded penalty)
+    feasible: np.ndarray  # (runs,) final path feasible, as stored (matters under the graded penalty)
 
     @property
     def best_run(self) -> int:
@@ -86,6 +90,7 @@ class Table17:
     results: Dict[str, MethodResult] = field(default_factory=dict)
     reference: Optional[str] = registry.REFERENCE
     alpha: float = 0.05
+    frame: Any = None  # the grid's rows of the results store (ResultStore.runs)
 
     @property
     def methods(self) -> List[str]:
@@ -94,21 +99,9 @@ class Table17:
     def rows(self) -> List[Dict[str, Any]]:
         return summarize(self.results, reference=self.reference, alpha=self.alpha)
 
-    def format(self) -> str:
-        rows = self.rows()
-        head = ["Algorithm", "Best", "Median", "Worst", "Ave", "Std", "Friedman", "Rank", "Wilcoxon p", "W", "Feasible"]
-        lines = ["  ".join(f"{h:>12}" for h in head)]
-        for r in rows:
-            p = "" if r["wilcoxon_p"] is None else f"{r['wilcoxon_p']:.3g}"
-            lines.append(
-                "  ".join(
-                    [f"{r['algorithm']:>12}"]
-                    + [f"{r[k]:12.6f}" if abs(r[k]) < 1e9 else f"{r[k]:12.4e}" for k in ("best", "median", "worst", "ave", "std")]
-                    + [f"{r['friedman_mean_rank']:12.3f}", f"{r['friedman_rank']:>12d}", f"{p:>12}", f"{r['wilcoxon']:>12}",
-                       f"{r['feasible_runs']:>12d}"]
-                )
-            )
-        return "\n".join(lines)
+    def table(self) -> tables.Table:
+        """Table 17 as the report prints it: ``experiments.tables.application_table`` of the stored runs."""
+        return tables.application_table(self.frame, self.config["problem"], self.reference)
 
     # -- files --------------------------------------------------------------------------------
     def write(self, out: str | Path) -> Dict[str, Path]:
@@ -147,8 +140,9 @@ def runs_csv_header(dim: int) -> List[str]:
 
 def runs_csv_row(method: str, run: int, seed: int, best: float, nfev: int, init_nfev: int, seconds: float,
                  x: Sequence[float]) -> List[Any]:
-    """One row of runs.csv (exact values: repr of the doubles)."""
-    return [method, run, seed, repr(float(best)), int(nfev), int(init_nfev), f"{seconds:.4f}"] + [repr(float(v)) for v in x]
+    """One row of runs.csv (exact values: repr of the doubles; an empty init_nfev: not recorded)."""
+    start = "" if init_nfev is None or math.isnan(float(init_nfev)) else int(init_nfev)
+    return [method, run, seed, repr(float(best)), int(nfev), start, f"{seconds:.4f}"] + [repr(float(v)) for v in x]
 
 
 def summarize(results: Dict[str, MethodResult], reference: Optional[str] = registry.REFERENCE, alpha: float = 0.05) -> List[Dict[str, Any]]:
@@ -181,7 +175,7 @@ def summarize(results: Dict[str, MethodResult], reference: Optional[str] = regis
                 "friedman_rank": int(ranks.loc[m, "overall_rank"]),
                 "wilcoxon_p": p,
                 "wilcoxon": sign,
-                "feasible_runs": int(np.sum(results[m].feasible if results[m].feasible is not None else b < 1e30)),
+                "feasible_runs": int(np.sum(results[m].feasible)),
                 "mean_nfev": float(np.mean(results[m].nfev + results[m].init_nfev)),
             }
         )
@@ -210,22 +204,6 @@ def _scenario_name(scenario: Optional[Scenario | str]) -> tuple[str, Optional[st
                      "run (in any worker) rebuilds it from the problem key")
 
 
-def _complete(res: Any, max_iter: int) -> Any:
-    """A stand-in optimizer's result with the fields run_task records (status, a curve, ...)."""
-    out = OptimizeResult(res)
-    out.setdefault("status", 1)
-    out.setdefault("message", "")
-    out.setdefault("feasible", True)
-    out.setdefault("violation", 0.0)
-    out.setdefault("nit", max_iter)
-    hist = dict(out.get("history") or {})
-    best = np.asarray(hist.get("best", [out["fun"]]), dtype=float)
-    hist.setdefault("best", best)
-    hist.setdefault("nfev", np.zeros(best.size, dtype=np.int64))
-    out["history"] = hist
-    return out
-
-
 def run_table17(
     methods: Optional[Sequence[str]] = None,
     *,
@@ -237,7 +215,6 @@ def run_table17(
     scenario: Optional[Scenario | str] = None,
     infeasible: Optional[str] = None,
     reference: Optional[str] = registry.REFERENCE,
-    minimize: Optional[Callable[..., Any]] = None,
     progress: Optional[Callable[[str], None]] = None,
     on_run: Optional[Callable[[List[Any]], None]] = None,
     store: Optional[ResultStore | str | Path] = None,
@@ -247,12 +224,11 @@ def run_table17(
     """Run the protocol through the common pipeline and return the results (no files; see `Table17.write`).
 
     ``init="feasible"`` starts every run from ``pop`` feasible paths found by the problem's
-    rejection sampler (the reference template's start; the paths it tested count in ``init_nfev``);
-    ``init="random"`` lets the optimizer draw its usual uniform start.
+    rejection sampler (the reference template's start; the paths it tested are stored with the run
+    as ``init_nfev``); ``init="random"`` lets the optimizer draw its usual uniform start.
     ``scenario`` is a preset name, a scenario file, or a preset's Scenario (``infeasible`` overrides
     its infeasibility handling). The runs go to ``store`` (a temporary one when None; a finished
     run already there is not run again) through ``run_grid`` with ``executor``/``workers``.
-    ``minimize`` stands in for ``miso_cpp.minimize`` (runs serially, method names unchecked).
     ``on_run(row)`` gets each run finished now as a :func:`runs_csv_row`.
     """
     for name, value, low, high in (("runs", runs, 1, 10**6), ("iters", iters, 1, 2**53), ("pop", pop, 2, 10**6)):
@@ -264,101 +240,90 @@ def run_table17(
         raise ValueError(f"init must be one of {INIT_MODES}, got {init!r}")
     name, mode = _scenario_name(scenario)
     key = uav_key(name, init, infeasible if infeasible is not None else mode)
-    sc, _ = scenario_of(key)
-    if minimize is None:
-        known = available_methods()
-        # By default the built-in methods; plugins (miso_cpp.register_method) when named.
-        methods = list(methods) if methods else [n for n in known if n in _miso_cpp().registry.BUILTIN_METHODS]
-        if not methods:
-            raise ValueError("no methods given")
-        unknown = [x for x in methods if x not in known]
-        if unknown:
-            raise ValueError(f"unknown method {unknown[0]!r}; available: {', '.join(known)}")
-        if reference is not None and reference not in known:
-            raise ValueError(f"unknown reference method {reference!r}; available: {', '.join(known)}")
-        tasks = make_grid(methods, key, runs=runs, base_seed=seed, pop_size=pop, max_iter=iters)
-    else:
-        methods = list(methods or [])
-        if not methods:
-            raise ValueError("no methods given")
-        tasks = [Task(m, key, r, int(seed), int(pop), int(iters)) for m in methods for r in range(runs)]
-    seeds = run_seeds(seed, runs, key)
-    table = Table17(
-        scenario=sc,
-        config=dict(methods=methods, runs=runs, iters=iters, pop=pop, seed=seed, init=init, reference=reference,
-                    problem=key),
-        seeds=seeds,
-        reference=reference,
-    )
-    dim = 2 * sc.n_nodes
-
-    def row_of(rec: Dict[str, Any]) -> List[Any]:
-        return runs_csv_row(rec["algorithm"], rec["run"], rec["seed"], rec["fun"], rec["nfev"], rec["init_nfev"],
-                            rec["wall_time"], rec["x"])
-
+    known = available_methods()
+    # By default the built-in methods; plugins (miso_cpp.register_method) when named.
+    methods = list(methods) if methods else [n for n in known if n in _miso_cpp().registry.BUILTIN_METHODS]
+    if not methods:
+        raise ValueError("no methods given")
+    unknown = [x for x in methods if x not in known]
+    if unknown:
+        raise ValueError(f"unknown method {unknown[0]!r}; available: {', '.join(known)}")
+    if reference is not None and reference not in known:
+        raise ValueError(f"unknown reference method {reference!r}; available: {', '.join(known)}")
+    tasks = make_grid(methods, key, runs=runs, base_seed=seed, pop_size=pop, max_iter=iters)
     tmp = tempfile.TemporaryDirectory(prefix="miso-uav-") if store is None else None
     db = ResultStore(Path(tmp.name) / "runs.sqlite") if tmp is not None else (
         store if isinstance(store, ResultStore) else ResultStore(store))
     try:
-        if minimize is None:
-            run_grid(tasks, db, executor=executor, workers=workers, progress=False,
-                     on_result=(lambda rec: on_run(row_of(rec))) if on_run is not None else None, validate=True)
-        else:
-            done = db.finished_keys()
-            for t in tasks:
-                if t.key in done:
-                    continue
-                rec = run_task(t, minimize=lambda *a, **k: _complete(minimize(*a, **k), iters))
-                db.add(rec)
-                if on_run is not None:
-                    on_run(row_of(rec))
-        df = db.runs("problem = ?", (key,))
-        # The store may hold other runs of the problem (other budgets, parameters): keep this grid's.
-        ident = ["algorithm", "params", "pop_size", "max_iter", "max_evals", "constraint_handling", "base_seed"]
-        mine = {(t.algorithm, t.params, t.pop_size, t.max_iter, t.max_evals, t.constraint_handling, t.base_seed)
-                for t in tasks}
-        df = df[np.array([tuple(r) in mine for r in df[ident].itertuples(index=False)], dtype=bool)
-                & (df["run"] < runs).to_numpy()]
-        curves = db.curves(df["id"].tolist())
+        run_grid(tasks, db, executor=executor, workers=workers, progress=False,
+                 on_result=(lambda rec: on_run(record_row(rec))) if on_run is not None else None, validate=True)
+        return collect(db, tasks, reference=reference, progress=progress)
     finally:
         if store is None or not isinstance(store, ResultStore):
             db.close()
         if tmp is not None:
             tmp.cleanup()
-    starts = _start_evaluations(key, seeds, pop) if init == "feasible" else np.zeros(runs, dtype=np.int64)
+
+
+def record_row(rec: Dict[str, Any]) -> List[Any]:
+    """A run's record (``experiments.runner.run_task``) as a row of runs.csv."""
+    return runs_csv_row(rec["algorithm"], rec["run"], rec["seed"], rec["fun"], rec["nfev"], rec["init_nfev"],
+                        rec["wall_time"], rec["x"])
+
+
+def collect(db: ResultStore, tasks: Sequence[Task], reference: Optional[str] = registry.REFERENCE,
+            progress: Optional[Callable[[str], None]] = None) -> Table17:
+    """Table 17 of a UAV grid (``tasks``: one problem, one budget, runs 0..R-1) from its stored runs.
+
+    Every task must be in ``db``. Each returned point is costed again and must be what the store says.
+    """
+    problems = sorted({t.problem for t in tasks})
+    if len(problems) != 1:
+        raise ValueError(f"a UAV table is one problem's, got {', '.join(problems) or 'no tasks'}")
+    key = problems[0]
+    sc, init = scenario_of(key)
+    methods = tables._order(t.algorithm for t in tasks)  # the report's order: the paper's, then the registry's
+    runs = max(t.run for t in tasks) + 1
+    first = tasks[0]
+    df = db.runs("problem = ?", (key,))
+    # The store may hold other runs of the problem (other budgets, parameters): keep this grid's.
+    ident = ["algorithm", "params", "pop_size", "max_iter", "max_evals", "constraint_handling", "base_seed", "run"]
+    mine = {(t.algorithm, t.params, t.pop_size, t.max_iter, t.max_evals, t.constraint_handling, t.base_seed, t.run)
+            for t in tasks}
+    df = df[np.array([tuple(r) in mine for r in df[ident].itertuples(index=False)], dtype=bool)].reset_index(drop=True)
+    curves = db.curves(df["id"].tolist())
+    seeds = run_seeds(first.base_seed, runs, key)
+    table = Table17(
+        scenario=sc,
+        config=dict(methods=methods, runs=runs, iters=first.max_iter, pop=first.pop_size, seed=first.base_seed,
+                    init=init, reference=reference, problem=key),
+        seeds=seeds,
+        reference=reference,
+        frame=df,
+    )
+    dim = 2 * sc.n_nodes
+    problem = PathProblem(sc)
     for method in methods:
         sub = df[df["algorithm"] == method].sort_values("run")
         if len(sub) != runs:
             raise RuntimeError(f"{method}: {len(sub)} of {runs} runs are in the store")
         best = sub["fun"].to_numpy(dtype=float)
         xs = np.array([np.asarray(x, dtype=float) for x in sub["x"]]).reshape(runs, dim)
-        curves_m = np.array([_curve(curves[i][1] if i in curves else None, iters, best[k])
+        curves_m = np.array([_curve(curves[i][1] if i in curves else None, first.max_iter, best[k])
                              for k, i in enumerate(sub["id"])])
-        problem = PathProblem(sc)
-        feasible = np.zeros(runs, dtype=bool)
         for r in range(runs):
             # A result must be what the problem says it is: re-cost the returned point.
-            terms = problem.terms(xs[r])
-            feasible[r] = terms["feasible"]
-            if not np.isclose(terms["cost"], best[r], rtol=1e-9, atol=0):
-                raise RuntimeError(f"{method} run {r}: reported {best[r]!r} but x costs {terms['cost']!r}")
+            cost = problem.terms(xs[r])["cost"]
+            if not np.isclose(cost, best[r], rtol=1e-9, atol=0):
+                raise RuntimeError(f"{method} run {r}: reported {best[r]!r} but x costs {cost!r}")
         table.results[method] = MethodResult(method, best, xs, curves_m, sub["nfev"].to_numpy(dtype=np.int64),
-                                             starts.copy(), sub["wall_time"].to_numpy(dtype=float), feasible)
+                                             sub["init_nfev"].to_numpy(dtype=float),
+                                             sub["wall_time"].to_numpy(dtype=float),
+                                             sub["feasible"].to_numpy(dtype=bool))
         if progress is not None:
             progress(f"{method}: best {best.min():.6f}  median {np.median(best):.6f}  "
                      f"({table.results[method].seconds.sum():.1f} s)")
     return table
-
-
-def _start_evaluations(key: str, seeds: Sequence[int], pop: int) -> np.ndarray:
-    """Paths the feasible-start sampler tested in each run (the start depends on the run's seed
-    only, as run_task draws it, so it is the same for every method)."""
-    out = np.zeros(len(seeds), dtype=np.int64)
-    for r, s in enumerate(seeds):
-        problem, _ = make_problem(key)
-        _initial_points("problem", problem, int(problem.dim), int(pop), int(s))
-        out[r] = int(problem.last_init_evaluations)
-    return out
 
 
 def _curve(values: Any, iters: int, final: float) -> np.ndarray:
