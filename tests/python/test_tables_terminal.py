@@ -123,17 +123,15 @@ def test_report_without_db_reads_the_store_reproduce_wrote(tmp_path, monkeypatch
 
 
 def test_uav_table_is_markdown_through_the_shared_table_code():
-    from miso_cpp.uav.cli import markdown_table
+    from miso_cpp.uav.experiment import run_table17
 
-    rows = [{"algorithm": a, "best": 1e3 + i, "median": 2e3 + i, "worst": 3e3 + i, "ave": 2.5e3 + i,
-             "std": 10.0 + i, "friedman_mean_rank": 1.0 + i, "friedman_rank": i + 1,
-             "wilcoxon_p": None if a == "MISO" else 0.2, "wilcoxon": "—" if a == "MISO" else "=",
-             "feasible_runs": 3} for i, a in enumerate(ALGS)]
-    table = SimpleNamespace(rows=lambda: rows, seeds=[1, 2, 3], reference="MISO", results={a: None for a in ALGS},
-                            alpha=0.05, scenario=SimpleNamespace(name="paper"))
-    text = markdown_table(table)
+    table = run_table17(["MISO", "SO", "GWO"], runs=3, iters=2, pop=8, seed=4, executor="serial")
+    t = table.table()
+    assert t.name == tables.application_table(table.frame, "uav", "MISO").name == "problem_uav"
+    text = t.to_markdown(tables.TERMINAL_WIDTH)
     lines = text.splitlines()
     assert max(len(line) for line in lines) <= tables.TERMINAL_WIDTH
     assert any(line.startswith("| Algorithm") for line in lines)
-    assert "**1.0000E+03**" in text  # the best of a column bold, numbers as every table prints them
-    assert "3 runs each" in text and "no difference can be significant" in text
+    best = min(r["best"] for r in table.rows())
+    assert f"**{tables.fmt(best)}**" in text  # the best of a column bold, numbers as every table prints them
+    assert "3 runs each" in text and "no difference can be significant" in t.note

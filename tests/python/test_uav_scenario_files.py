@@ -124,11 +124,12 @@ def test_cli_reports_scenario_file_errors_in_one_line(tmp_path, capsys):
 
 
 def test_cli_out_is_checked_before_the_experiment(tmp_path, capsys, monkeypatch):
-    from miso_cpp.uav import cli, experiment
+    import miso_cpp.__main__ as run_cli
+    from miso_cpp.uav import cli
 
     ran = []
-    real = experiment.run_table17
-    monkeypatch.setattr(experiment, "run_table17", lambda *a, **k: ran.append(1) or real(*a, **k))
+    real = run_cli.run_command
+    monkeypatch.setattr(run_cli, "run_command", lambda *a, **k: ran.append(1) or real(*a, **k))
     blocker = tmp_path / "a_file"
     blocker.write_text("x")
     out = blocker / "results"
@@ -138,22 +139,20 @@ def test_cli_out_is_checked_before_the_experiment(tmp_path, capsys, monkeypatch)
 
 
 def test_cli_keeps_finished_runs_when_interrupted(tmp_path, capsys, monkeypatch):
-    from miso_cpp.uav import cli, experiment
+    from miso_cpp.experiments import runner
+    from miso_cpp.uav import cli
 
-    real = experiment.run_table17
+    real = runner.run_task
+    started = []
 
-    def interrupted(*a, on_run=None, **k):
-        rows = []
+    def interrupted(*a, **k):
+        # The fourth run is interrupted: the three finished ones are kept.
+        started.append(1)
+        if len(started) == 4:
+            raise KeyboardInterrupt
+        return real(*a, **k)
 
-        def keep(row):
-            rows.append(row)
-            on_run(row)
-            if len(rows) == 3:
-                raise KeyboardInterrupt
-
-        return real(*a, on_run=keep, **k)
-
-    monkeypatch.setattr(experiment, "run_table17", interrupted)
+    monkeypatch.setattr(runner, "run_task", interrupted)
     out = tmp_path / "uav"
     assert cli.main(["--runs", "2", "--iters", "3", "--methods", "SO,GWO", "--out", str(out), "--no-plots",
                      "--quiet"]) == 130
@@ -172,11 +171,12 @@ def test_cli_runs_csv_written_as_runs_finish_equals_the_final_one(tmp_path, caps
     assert len(text.splitlines()) == 3 and math.isfinite(float(text.splitlines()[1].split(",")[3]))
 
 
+# The checks of miso-cpp run (the grid's), which this command is a preset of.
 @pytest.mark.parametrize("argv, message", [
-    (["--pop", str(10**11)], "pop must be <= 1000000"),
-    (["--iters", str(10**30)], "iters must be <="),
+    (["--pop", str(10**11)], "pop_size must be an integer in [2, 1000000]"),
+    (["--iters", str(10**30)], "max_iter must be an integer in [0, "),
     (["--reference", "NOPE"], "unknown reference method 'NOPE'"),
-    (["--methods", "SO,NOPE"], "unknown method 'NOPE'"),
+    (["--methods", "SO,NOPE"], "unknown algorithm 'NOPE'"),
 ])
 def test_cli_protocol_errors_before_any_run(argv, message, capsys):
     from miso_cpp.uav import cli

@@ -169,7 +169,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             a = cli.build_parser().parse_args(run)
             cli._load_plugins(a)
             if args.reference is not None and args.reference not in miso_cpp.method_names():
-                raise ValueError(f"--reference: unknown method {args.reference!r}; "
+                raise ValueError(f"--reference: unknown reference method {args.reference!r}; "
                                  f"available: {', '.join(miso_cpp.method_names())}")
             tasks, _ = cli.run_command(a, on_result=on_run)
             with ResultStore(db, readonly=True) as store:
