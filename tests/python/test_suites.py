@@ -146,3 +146,34 @@ def test_a_dask_client_executor(tmp_path, monkeypatch):
     assert s["stored"] == 3
     serial, dask = _frame(tmp_path / "serial.sqlite"), _frame(tmp_path / "dask.sqlite")
     assert dask["fun"].equals(serial["fun"]) and dask["x"].tolist() == serial["x"].tolist()
+
+
+def _worked_example(tag):
+    """The Python block after ``<!-- worked-example: TAG -->`` in docs/architecture.md."""
+    text = (Path(__file__).resolve().parents[2] / "docs" / "architecture.md").read_text(encoding="utf-8")
+    marker = f"<!-- worked-example: {tag} -->"
+    assert text.count(marker) == 1, marker
+    block = text.split(marker, 1)[1]
+    return block.split("```python\n", 1)[1].split("\n```", 1)[0]
+
+
+def test_the_worked_example_suite_runs_through_the_pipeline(tmp_path, capsys):
+    exec(compile(_worked_example("suite"), "architecture.md", "exec"), {})
+    try:
+        assert "rastrigin" in suites.suite_names()
+        assert expand_problems(["rastrigin:2,3"]) == ["rastrigin:2", "rastrigin:3"]
+        assert problem_info("rastrigin:3").group == "rastrigin D=3"
+        assert suites.get_suite("rastrigin").competition_budget(10) == 50_000
+        from miso_cpp.experiments.sota import SotaBlock
+
+        assert SotaBlock("competition", "rastrigin", 4).budget()["max_evals"] == 20_000
+        db = tmp_path / "runs.sqlite"
+        summary = run_grid(make_grid(["MISO", "SO"], ["rastrigin:2"], runs=2, pop_size=6, max_iter=4), str(db),
+                           executor="serial", progress=False, validate=True)
+        assert summary["stored"] == 4
+        with ResultStore(db) as store:
+            built = tables.build_report(store.runs(), "MISO")
+        assert any(t.title.startswith("Results on rastrigin D=2") for t in built)
+        assert main(["list"]) == 0 and "rastrigin:DIMS" in capsys.readouterr().out
+    finally:
+        suites.unregister("rastrigin")
