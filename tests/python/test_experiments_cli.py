@@ -140,3 +140,35 @@ def test_reproduce_quick_reduced_prints_tables_and_writes_figures(tmp_path):
         assert any(f.startswith(prefix) for f in figs), (prefix, figs)
     assert all((out / "figures" / f).stat().st_size > 10_000 for f in figs)
     assert (out / "runs.sqlite").is_file() and any((out / "tables").glob("*.tex"))
+
+
+def test_a_version_1_store_is_read_and_upgraded_with_its_runs_kept(tmp_path, capsys):
+    """Schema 2 added init_nfev: a store written before reads as 'not recorded' there, read-only, and
+    is upgraded in place by the next run, which records it; its earlier runs are kept (not re-run)."""
+    from miso_cpp.experiments.store import SCHEMA_VERSION
+
+    db = tmp_path / "runs.sqlite"
+    run = ["run", "--algorithms", "SO", "--problems", "uav", "--pop", "8", "--iters", "2", "--db", str(db),
+           "--no-progress", "--executor", "serial"]
+    assert main([*run, "--runs", "2"]) == 0
+    with ResultStore(db, readonly=True) as store:
+        recorded = store.runs()["init_nfev"].tolist()
+    assert all(n >= 8 for n in recorded)
+    con = sqlite3.connect(db)
+    con.execute("ALTER TABLE runs DROP COLUMN init_nfev")
+    con.execute("UPDATE meta SET value = '1' WHERE name = 'schema_version'")
+    con.commit()
+    con.close()
+    with ResultStore(db, readonly=True) as store:
+        assert store.runs()["init_nfev"].isna().all()
+    capsys.readouterr()
+    assert main([*run, "--runs", "3"]) == 0
+    assert "2 already stored, 1 ran" in capsys.readouterr().out
+    with ResultStore(db, readonly=True) as store:
+        df = store.runs()
+    assert df["init_nfev"].isna().tolist() == [True, True, False] and df["init_nfev"].iloc[2] >= 8
+    con = sqlite3.connect(db)
+    assert con.execute("SELECT value FROM meta WHERE name='schema_version'").fetchone() == (str(SCHEMA_VERSION),)
+    con.close()
+    assert main(["report", "--db", str(db), "--reference", "none"]) == 0
+    assert "Results on uav" in capsys.readouterr().out

@@ -34,7 +34,9 @@ __all__ = ["main", "build_parser", "run_argv"]
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m miso_cpp uav",
-        description="Table 17 of the MISO paper: 3-D UAV path planning, every algorithm over several runs.",
+        description="Table 17 of the MISO paper: 3-D UAV path planning, every algorithm over several runs. "
+                    "A preset of 'miso-cpp run' on the uav suite (with --out it prints that run command), "
+                    "the table as 'miso-cpp report' prints it.",
     )
     p.add_argument("--quick", action="store_true",
                    help=f"a small real experiment, as 'reproduce --quick': the paper's twelve algorithms, "
