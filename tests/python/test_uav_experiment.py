@@ -12,7 +12,6 @@ import pytest
 from scipy import stats
 
 import miso_cpp
-from miso_cpp.experiments.grid import run_seed
 from miso_cpp.experiments.reproduce import QUICK_RUNS
 from miso_cpp.optimize import _initial_points
 from miso_cpp.registry import PAPER_ALGORITHMS
@@ -63,6 +62,7 @@ def test_pipeline_with_real_optimizers(tmp_path):
     cfg = json.loads(files["config"].read_text())
     assert cfg["seeds"] == table.seeds and cfg["scenario"]["name"] == "paper"
     assert "| Algorithm" in table.table().to_markdown(120)
+    assert files["report_md"].read_text() == table.table().to_markdown()
 
     from miso_cpp.uav.plotting import save_figures
 

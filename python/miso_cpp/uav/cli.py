@@ -19,7 +19,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import Any, List, Optional, Sequence
+from typing import List, Optional, Sequence
 
 from ..experiments.grid import BASE_SEED, PAPER_BUDGET
 from ..experiments.reproduce import QUICK_RUNS

@@ -105,7 +105,9 @@ class Table17:
 
     # -- files --------------------------------------------------------------------------------
     def write(self, out: str | Path) -> Dict[str, Path]:
-        """Write table17.csv, runs.csv, convergence.csv and config.json into ``out``."""
+        """Write table17.csv (every column of :meth:`rows`), the report's table files (``problem_uav.md``,
+        ``.csv``, ``.tex``, as ``miso-cpp report --out`` writes them), runs.csv, convergence.csv and
+        config.json into ``out``."""
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
         files = {"table": out / "table17.csv", "runs": out / "runs.csv", "convergence": out / "convergence.csv", "config": out / "config.json"}
@@ -130,6 +132,8 @@ class Table17:
                 w.writerow([it + 1] + [repr(float(np.median(c[:, it]))) for c in curves] + [repr(float(np.mean(c[:, it]))) for c in curves])
         config = dict(self.config, seeds=self.seeds, scenario=self.scenario.to_dict())
         files["config"].write_text(json.dumps(config, indent=1) + "\n")
+        for path in self.table().write(out):
+            files[f"report_{path.suffix[1:]}"] = path
         return files
 
 
