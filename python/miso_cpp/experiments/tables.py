@@ -29,7 +29,7 @@ import numpy as np
 from .. import registry
 from . import stats
 from .grid import PAPER_BUDGET, problem_info
-from .suites import is_application, reference_tables
+from .suites import is_application, reference_tables, suite_names
 
 __all__ = [
     "PAPER_TABLES",
@@ -437,9 +437,12 @@ def build_report(df: Any, reference: str | None = registry.REFERENCE) -> list[Ta
         raise ValueError(f"reference algorithm {reference!r} has no stored runs; present: "
                          f"{', '.join(sorted(set(df['algorithm'])))}")
     infos = {k: problem_info(k) for k in df["problem"].unique()}
-    suite_groups = list(dict.fromkeys(sorted(
-        (i.group for i in infos.values() if not is_application(i)),
-        key=lambda g: (g.split(" ")[0], int(g.split("=")[1]) if "D=" in g and g.split("=")[1].isdigit() else 0))))
+    # The suites in their registration order, each group by dimension.
+    group_order: dict[str, tuple[int, int]] = {}
+    for i in infos.values():
+        if not is_application(i):
+            group_order.setdefault(i.group, (suite_names().index(i.suite), i.dim or 0))
+    suite_groups = sorted(group_order, key=lambda g: (group_order[g], g))
     tables: list[Table] = []
     tests = stats.ranksum(df, reference) if reference is not None else None
     for g in suite_groups:
