@@ -71,18 +71,21 @@ def test_pipeline_with_real_optimizers(tmp_path):
     assert all(p.stat().st_size > 10_000 for p in written)
 
 
-def test_feasible_is_the_stored_verdict_of_every_table():
-    """Under the graded penalty a run may end infeasible: table17.csv, the Markdown table and the store agree."""
-    table = run_table17(["SO", "MISO"], runs=3, iters=2, pop=8, seed=5, init="random", infeasible="graded",
+def test_feasible_is_the_stored_verdict_of_every_table(tmp_path):
+    """A graded penalty too weak to keep paths out of the threat: runs end infeasible at a cost far below
+    the death penalty's. table17.csv, the Markdown table and the store count them the same way."""
+    scenario = tmp_path / "weak.toml"
+    scenario.write_text('preset = "paper"\ninfeasible = "graded"\ngraded_weight = 0.001\n')
+    table = run_table17(["SO", "MISO"], runs=3, iters=10, pop=8, seed=5, init="random", scenario=str(scenario),
                         executor="serial")
     stored = table.frame.groupby("algorithm")["feasible"].sum()
-    rows = {r["algorithm"]: r["feasible_runs"] for r in table.rows()}
-    assert rows == {a: int(stored[a]) for a in ("SO", "MISO")}
-    for m, res in table.results.items():
-        problem = paper_problem().__class__(table.scenario)
+    assert not table.frame["feasible"].all() and (table.frame["fun"] < 1e30).all()
+    assert {r["algorithm"]: r["feasible_runs"] for r in table.rows()} == {a: int(stored[a]) for a in ("SO", "MISO")}
+    problem = paper_problem().__class__(table.scenario)
+    for res in table.results.values():
         assert [bool(problem.terms(x)["feasible"]) for x in res.x] == list(res.feasible)
-    if not table.frame["feasible"].all():
-        assert "Feasible runs:" in table.table().note
+    share = table.frame.groupby("algorithm")["feasible"].mean()
+    assert f"Feasible runs: SO {share['SO']:.0%}, MISO {share['MISO']:.0%}." in table.table().note
 
 
 def test_random_start_records_no_init_evaluations():
