@@ -17,6 +17,7 @@ Examples::
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
 from pathlib import Path
 from typing import List, Optional, Sequence
@@ -194,7 +195,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     print(f"UAV path planning ({sc.name}): {cfg['runs']} runs, N = {cfg['pop']}, T = {cfg['iters']}, "
           f"{cfg['init']} start, {sc.infeasible} penalty, base seed {cfg['seed']}")
     if out is not None:
-        print("the runs of: miso-cpp " + " ".join(run))
+        print("the runs of: " + shlex.join(["miso-cpp", *run]))
     print(table.table().to_markdown(args.width or None))
     if out is not None:
         try:
