@@ -28,8 +28,8 @@ import numpy as np
 
 from .. import registry
 from . import stats
-from .grid import ENGINEERING_ORDER, PAPER_BUDGET, problem_info
-from .suites import is_application, reference_tables
+from .grid import PAPER_BUDGET, problem_info
+from .suites import is_application, reference_tables, suite_names
 
 __all__ = [
     "PAPER_TABLES",
@@ -411,10 +411,16 @@ def application_table(df: Any, problem: str, reference: str | None) -> Table:
     note = ""
     if not bool(np.all(feas.to_numpy() == 1.0)):
         note = "Feasible runs: " + ", ".join(f"{a} {feas[a]:.0%}" for a in algs) + "."
-    no = reference_tables().get(problem_info(problem).func)
+    runs = sub.groupby("algorithm").size()
+    if reference is not None and reference in algs and len(algs) > 1:
+        n1, n2 = int(runs[reference]), int(runs.drop(reference).max())
+        if stats.ranksum_floor(n1, n2) >= stats.ALPHA:
+            note += ((" " if note else "") + f"Wilcoxon against {reference}: at {n1} runs against {n2} the smallest "
+                     f"p the rank-sum test can give is {stats.ranksum_floor(n1, n2):.3f}, not below {stats.ALPHA}, "
+                     f"so no difference can be significant (that needs at least {stats.ranksum_min_runs()} runs).")
+    no = problem_info(problem).paper_table
     paper_no = _paper_ref(f"paper Table {no}", paper_protocol(sub)) if no else ""
-    return Table(f"problem_{_slug(problem)}", f"Results on {problem}{paper_no}, "
-                 f"{runs_text(sub.groupby('algorithm').size())}", cells, bold, note)
+    return Table(f"problem_{_slug(problem)}", f"Results on {problem}{paper_no}, {runs_text(runs)}", cells, bold, note)
 
 
 def _pd():
@@ -431,9 +437,12 @@ def build_report(df: Any, reference: str | None = registry.REFERENCE) -> list[Ta
         raise ValueError(f"reference algorithm {reference!r} has no stored runs; present: "
                          f"{', '.join(sorted(set(df['algorithm'])))}")
     infos = {k: problem_info(k) for k in df["problem"].unique()}
-    suite_groups = list(dict.fromkeys(sorted(
-        (i.group for i in infos.values() if not is_application(i)),
-        key=lambda g: (g.split(" ")[0], int(g.split("=")[1]) if "D=" in g and g.split("=")[1].isdigit() else 0))))
+    # The suites in their registration order, each group by dimension.
+    group_order: dict[str, tuple[int, int]] = {}
+    for i in infos.values():
+        if not is_application(i):
+            group_order.setdefault(i.group, (suite_names().index(i.suite), i.dim or 0))
+    suite_groups = sorted(group_order, key=lambda g: (group_order[g], g))
     tables: list[Table] = []
     tests = stats.ranksum(df, reference) if reference is not None else None
     for g in suite_groups:
@@ -453,8 +462,8 @@ def build_report(df: Any, reference: str | None = registry.REFERENCE) -> list[Ta
     if tt is not None:
         tables.append(tt)
     apps = [k for k, i in infos.items() if is_application(i)]
-    order = ["uav"] + [f"engineering:{n}" for n in ENGINEERING_ORDER]
-    apps.sort(key=lambda k: (order.index(k) if k in order else len(order), k))
+    # In the paper's order (its table numbers, as the suites state them), then the problems it lacks.
+    apps.sort(key=lambda k: (infos[k].paper_table is None, infos[k].paper_table or 0, k))
     for k in apps:
         tables.append(application_table(df, k, reference))
     return tables
