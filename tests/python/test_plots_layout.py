@@ -72,6 +72,33 @@ def test_every_figure_is_drawn_inside_its_canvas(runs):
         assert ok, (name, detail)
 
 
+def _title_clashes(fig):
+    fig.draw_without_rendering()
+    renderer = fig.canvas.get_renderer()
+    top = fig._suptitle.get_window_extent(renderer)
+    return [ax.get_title() for ax in fig.axes  # the figure's title above every panel's, not beside them
+            if ax.get_visible() and ax.get_title() and top.y0 < ax.title.get_window_extent(renderer).y1]
+
+
+def test_the_figure_title_is_above_every_panel_title(runs):
+    import matplotlib.pyplot as plt
+
+    store, df = runs
+    for name, fig in _figures(store, df):
+        if fig._suptitle is not None:
+            assert not _title_clashes(fig), name
+        plt.close(fig)
+    for n in (1, 4, 30, 60):  # the grids of the paper's suites are up to 8 rows of panels
+        fig, axes = plots._grid(n)
+        for i, ax in enumerate(axes):
+            ax.set_title(f"panel {i}", fontsize=10, y=1.0)
+        fig.suptitle("A title", fontsize=12)
+        rows, cols = axes[0].get_subplotspec().get_gridspec().get_geometry()
+        plots.place(fig, rows, cols)
+        assert not _title_clashes(fig), n
+        plt.close(fig)
+
+
 def test_log_axes_have_a_few_plain_decade_labels(runs):
     import matplotlib.pyplot as plt
 

@@ -124,6 +124,11 @@ def place(fig: Any, rows: int, cols: int, *, left: float = 0.8, right: float = 0
         raise ValueError(f"a {width:.1f} x {height:.1f} in figure has no room for {rows} x {cols} panels")
     fig.subplots_adjust(left=left / width, right=1 - right / width, bottom=bottom / height, top=1 - top / height,
                         wspace=wgap / panel_w, hspace=hgap / panel_h)
+    # The figure's title hangs a fixed 0.08 in below the top edge: matplotlib places it at a fraction
+    # of the height, which in a tall grid of panels falls among the first row's titles.
+    title = getattr(fig, "_suptitle", None)
+    if title is not None:
+        title.set(y=1 - 0.08 / height, verticalalignment="top")
 
 
 def _grid(n: int, width: float = 3.6, height: float = 2.9):
@@ -460,21 +465,27 @@ def boxplots(df: Any, problems: Sequence[str] | None = None, title: str = "Final
     fig, axes = _grid(len(keys), width=4.0, height=3.1)
     algs_all = _order(df["algorithm"])
     colors = _colors(algs_all)
+    per_panel = []
     for ax, k in zip(axes, keys):
         pk = df[df["problem"] == k]
         algs = [a for a in algs_all if a in set(pk["algorithm"])]
+        per_panel.append(algs)
         data = [pk.loc[pk["algorithm"] == a, col].to_numpy(dtype=float) for a in algs]
         _boxes(ax, data, [colors[a] for a in algs])
-        ax.set_xticks(range(1, len(algs) + 1), algs, rotation=60, fontsize=8)
         _log_if_decades(ax, np.concatenate(data) if data else np.array([]))
         ax.set_title(k, fontsize=10, y=1.0)
         ax.grid(alpha=0.3, axis="y")
-    _label_outer(axes, "", label, share_x=False)  # the names under every box
-    fig.suptitle(title, fontsize=12)
-    # the algorithms' names, turned 60 degrees, under every panel
-    name_h = 0.09 * max((len(a) for a in algs_all), default=4) * 0.87 + 0.15
+    # The algorithms' names, turned 60 degrees, under the lowest panel of each column when every
+    # panel shows the same algorithms (the boxes of a column line up under them), else under each.
     rows, cols = axes[0].get_subplotspec().get_gridspec().get_geometry()
-    place(fig, rows, cols, bottom=name_h + 0.1, hgap=name_h + 0.35)
+    same = all(algs == per_panel[0] for algs in per_panel)
+    for i, (ax, algs) in enumerate(zip(axes, per_panel)):
+        named = not same or i + cols >= len(axes)
+        ax.set_xticks(range(1, len(algs) + 1), algs if named else [], rotation=60, fontsize=8)
+    _label_outer(axes, "", label, share_x=False)
+    fig.suptitle(title, fontsize=12)
+    name_h = 0.09 * max((len(a) for a in algs_all), default=4) * 0.87 + 0.15
+    place(fig, rows, cols, bottom=name_h + 0.1, hgap=(name_h if not same else 0.0) + 0.35)
     return fig
 
 
