@@ -6,8 +6,8 @@
 // tests/cpp/test_engineering_miso.cpp. Table 2: the same over 31 runs (seeds 0..30). Table 3:
 // each handler with the polish, 31 runs: LN_BOBYQA on the handler's penalised objective, or
 // LN_COBYLA given the constraints themselves (what polish_method "auto" picks on a constrained
-// problem). Table 4: the ε-constraint method with other lengths T_c of its ε > 0 phase (variants
-// registered from this file through the handler registry), no polish, 11 runs. Each cell is the
+// problem). Table 4: the ε-constraint method with other lengths T_c of its ε > 0 phase (its
+// parameter tc), no polish, 11 runs. Each cell is the
 // median relative gap (f - f*)/|f*|, the worst run's gap and the
 // number of feasible best points. Prints Markdown and writes it to
 // bench/results/engineering_study.md (or the path given as the first argument).
@@ -32,7 +32,7 @@ namespace {
 
 struct Config {
     std::string label;
-    std::string handling;
+    miso::ConstraintHandling handling;
     bool polish;
     std::string polish_method;
     int runs;
@@ -112,11 +112,7 @@ int main(int argc, char** argv) {
     for (double tc : {0.002, 0.05, 0.2, 0.5}) {
         char label[64];
         std::snprintf(label, sizeof label, "epsilon, T_c = %gT", tc);
-        miso::register_constraint_handler(label, [tc](const miso::ConstraintSettings& s) {
-            return std::unique_ptr<miso::ConstraintHandler>(
-                std::make_unique<miso::EpsilonConstraintHandler>(s, miso::EpsilonOptions{0.2, 5.0, tc}));
-        });
-        epsilon_tc.push_back({label, label, false, "auto", 11});
+        epsilon_tc.push_back({label, miso::ConstraintHandling("epsilon", {{"tc", tc}}), false, "auto", 11});
     }
 
     std::ostringstream md;

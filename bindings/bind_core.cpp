@@ -391,6 +391,27 @@ std::string get_string(const ::py::dict& d, const char* key, const std::string& 
 }
 
 
+/// A constraint handler given as its name, or as a dict {"name": name, param: value, ...}; the
+/// handler and its parameters are checked by the core (checked_constraint_handling).
+ConstraintHandling constraint_handling_from(const ::py::handle& v) {
+    if (::py::isinstance<::py::str>(v)) return checked_constraint_handling(ConstraintHandling(v.cast<std::string>()));
+    if (!::py::isinstance<::py::dict>(v))
+        throw std::invalid_argument("constraint_handling must be a handler name or a dict {'name': name, parameter: "
+                                    "value, ...}, got " + repr_of(v));
+    const auto d = ::py::reinterpret_borrow<::py::dict>(v);
+    if (!d.contains("name") || !::py::isinstance<::py::str>(d["name"]))
+        throw std::invalid_argument("constraint_handling dict must have a string 'name', got " + repr_of(v));
+    ConstraintHandling h(d["name"].cast<std::string>());
+    for (auto item : d) {
+        if (!::py::isinstance<::py::str>(item.first))
+            throw std::invalid_argument("constraint handler parameter names must be strings, got " + repr_of(item.first));
+        const auto key = item.first.cast<std::string>();
+        if (key == "name") continue;
+        h.set(key, real_value(item.second, "parameter '" + key + "' of constraint handler '" + h.name() + "'"));
+    }
+    return checked_constraint_handling(h);
+}
+
 RunOptions run_options_from_dict(Optimizer& opt, Index dim, const ::py::dict& opts) {
     for (auto item : opts) {
         if (!::py::isinstance<::py::str>(item.first))
@@ -409,7 +430,7 @@ RunOptions run_options_from_dict(Optimizer& opt, Index dim, const ::py::dict& op
     ro.stopval = get_real(opts, "stopval", ro.stopval);
     ro.max_time = get_real(opts, "max_time", ro.max_time);
     ro.seed = get_seed(opts);
-    ro.constraint_handling = constraint_handling_from_string(get_string(opts, "constraint_handling", ro.constraint_handling.name()));
+    if (::py::object ch = option(opts, "constraint_handling")) ro.constraint_handling = constraint_handling_from(ch);
     ro.penalty = get_real(opts, "penalty", ro.penalty);
     ro.penalty_power = get_real(opts, "penalty_power", ro.penalty_power);
     ro.feasibility_tol = get_real(opts, "feasibility_tol", ro.feasibility_tol);
@@ -505,6 +526,48 @@ namespace {
     return d;
 }
 
+::py::dict param_spec_dict(const ParamSpec& s) {
+    ::py::dict p;
+    p["name"] = s.name;
+    p["doc"] = s.doc;
+    if (s.choices.empty()) {
+        p["default"] = s.default_value;
+    } else {
+        p["default"] = s.choices[static_cast<std::size_t>(s.default_value)];
+        p["choices"] = s.choices;
+    }
+    p["min"] = s.min_value;
+    p["max"] = s.max_value;
+    p["integer"] = s.integer;
+    return p;
+}
+
+::py::list constraint_handlers_list() {
+    ::py::list out;
+    for (const auto& h : constraint_handlers()) {
+        ::py::dict d;
+        d["name"] = h.name;
+        d["doc"] = h.doc;
+        ::py::list params;
+        for (const auto& s : h.params) {
+            ::py::dict p = param_spec_dict(s);
+            p["min_open"] = s.min_open;
+            p["range"] = detail::range_text(s);
+            params.append(p);
+        }
+        d["params"] = params;
+        out.append(d);
+    }
+    return out;
+}
+
+/// The values a run of the handler uses for each of its parameters, after the core's checks.
+::py::dict constraint_handling_values(const ::py::object& handling) {
+    ::py::dict d;
+    for (const auto& p : constraint_handler_values(constraint_handling_from(handling))) d[p.first.c_str()] = p.second;
+    return d;
+}
+
 ::py::list methods() {
     ::py::list out;
     for (const auto& a : all_algorithms()) {
@@ -515,21 +578,7 @@ namespace {
         d["tags"] = a.tags;
         d["paper_column"] = a.paper_column;
         ::py::list params;
-        for (const auto& s : a.params) {
-            ::py::dict p;
-            p["name"] = s.name;
-            p["doc"] = s.doc;
-            if (s.choices.empty()) {
-                p["default"] = s.default_value;
-            } else {
-                p["default"] = s.choices[static_cast<std::size_t>(s.default_value)];
-                p["choices"] = s.choices;
-            }
-            p["min"] = s.min_value;
-            p["max"] = s.max_value;
-            p["integer"] = s.integer;
-            params.append(p);
-        }
+        for (const auto& s : a.params) params.append(param_spec_dict(s));
         d["params"] = params;
         out.append(d);
     }
@@ -653,7 +702,12 @@ void bind_core(::py::module_& m) {
           "the registered methods (the built-in ones, then those registered at run time) with their parameters, "
           "tags and paper column");
     m.def("run_defaults", &run_defaults, "the defaults of the run options (RunOptions{} in C++)");
-    m.def("constraint_handling_names", &constraint_handler_names, "the registered constraint handlers' names");
+    m.def("constraint_handlers", &constraint_handlers_list,
+          "the registered constraint handlers (the built-in ones, then those registered at run time) with their "
+          "parameters: name, doc, default, min, max, min_open, integer, range");
+    m.def("constraint_handling_values", &constraint_handling_values, ::py::arg("handling"),
+          "the values a run of a handler (a name or a dict {'name': name, parameter: value}) uses for each of its "
+          "parameters, in table order; ValueError naming an unknown handler or parameter or a value out of range");
     m.def(
         "check_bounds",
         [](const Array& lower, const Array& upper) {

@@ -10,11 +10,13 @@ from ._core import Problem, __version__
 from .ask_tell import Optimizer
 from .cec import cec2017, cec2022, cec_available
 from .engineering import engineering, engineering_problems, engineering_variants
+from .handlers import ConstraintHandler, constraint_handlers
 from .optimize import method_names, methods, minimize
 from .plugins import register_method, unregister_method
 from .problems import classic
 
 __all__ = [
+    "ConstraintHandler",
     "Optimizer",
     "Problem",
     "__version__",
@@ -22,6 +24,7 @@ __all__ = [
     "cec2022",
     "cec_available",
     "classic",
+    "constraint_handlers",
     "engineering",
     "engineering_problems",
     "engineering_variants",

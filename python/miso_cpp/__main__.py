@@ -71,11 +71,13 @@ def build_parser() -> argparse.ArgumentParser:
                    help="strict evaluation budget per run, alone the whole budget (default: none)")
     r.add_argument("--seed", type=int, default=BASE_SEED, help="base seed (default %(default)s)")
     r.add_argument("--params", default=None, help='JSON {"ALG": {"param": value}} of algorithm parameters')
-    from .optimize import constraint_handling_names
+    from .handlers import constraint_handling_names
 
-    r.add_argument("--constraint-handling", choices=constraint_handling_names(),
-                   default=RUN_DEFAULTS["constraint_handling"],
-                   help="how constrained problems compare points (default %(default)s; docs/problems.md)")
+    r.add_argument("--constraint-handling", type=_constraint_handling, default=RUN_DEFAULTS["constraint_handling"],
+                   metavar="NAME[:PARAM=VALUE,...]",
+                   help="how constrained problems compare points: one of " + ", ".join(constraint_handling_names())
+                        + ", optionally with parameters, e.g. epsilon:theta=0.5 (default %(default)s; "
+                        "'list' shows their parameters)")
     r.add_argument("--diagnostics", action="store_true", help="also store diversity, I_C, exploration per iteration")
     r.add_argument("--db", default=_DEFAULT_DB, help=f"SQLite results file (default {_DEFAULT_DB})")
     _executor_args(r)
@@ -165,6 +167,16 @@ def _executor_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
+def _constraint_handling(text: str) -> str:
+    """--constraint-handling: a handler, optionally with parameters, in its checked text form."""
+    from .handlers import as_handler
+
+    try:
+        return as_handler(text).text
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
 def _algorithms(text: str) -> list[str]:
     import miso_cpp
 
@@ -181,6 +193,9 @@ def _cmd_list() -> int:
     print("algorithms:")
     for m in miso_cpp.methods():
         print(f"  {m['name']:<8} {m['summary']}")
+    print("constraint handlers (--constraint-handling NAME or NAME:PARAM=VALUE,...):")
+    for line in miso_cpp.constraint_handlers().format().splitlines()[:-1]:
+        print(f"  {line}")
     print("problem suites:")
     for name in suite_names():
         suite = get_suite(name)

@@ -21,6 +21,7 @@ from scipy.optimize import Bounds, OptimizeResult
 
 from . import _core, adapters
 from .constraints import constraint_set
+from .handlers import ConstraintHandler
 from .optimize import (_bounds_arrays, _check_flag, _check_run_args, _optimize_result, _run_options,
                        _split_equality_tol)
 from .registry import DEFAULT_METHOD, RUN_DEFAULTS
@@ -115,7 +116,7 @@ class Optimizer:
         sigma0: float | None = None,
         stopval: float | None = None,
         max_time: float | None = None,
-        constraint_handling: str = RUN_DEFAULTS["constraint_handling"],
+        constraint_handling: str | dict[str, Any] | ConstraintHandler = RUN_DEFAULTS["constraint_handling"],
         record_diagnostics: bool = False,
         record_positions: bool = False,
     ) -> None:

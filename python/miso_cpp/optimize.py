@@ -12,6 +12,7 @@ import numpy as np
 from scipy.optimize import Bounds, OptimizeResult
 
 from . import _core, adapters, parallel, plugins
+from .handlers import ConstraintHandler, as_handler, constraint_handling_names
 from .constraints import constraint_set
 from .registry import DEFAULT_METHOD, RUN_DEFAULTS, iteration_limit
 
@@ -200,11 +201,6 @@ def methods() -> MethodTable:
     return MethodTable(_core.methods())
 
 
-def constraint_handling_names() -> list[str]:
-    """Names accepted by ``minimize(constraint_handling=...)``: the C++ registry's handlers."""
-    return list(_core.constraint_handling_names())
-
-
 def method_names() -> list[str]:
     """Names accepted by ``minimize(method=...)`` and ``miso::opt`` (case-insensitive)."""
     return [m["name"] for m in methods()]
@@ -371,7 +367,7 @@ def minimize(
     init: Any = None,
     stopval: float | None = None,
     max_time: float | None = None,
-    constraint_handling: str = RUN_DEFAULTS["constraint_handling"],
+    constraint_handling: str | dict[str, Any] | ConstraintHandler = RUN_DEFAULTS["constraint_handling"],
     record_diagnostics: bool = False,
     record_positions: bool = False,
     workers: int | Callable[..., Any] = 1,
@@ -450,9 +446,13 @@ def minimize(
         Wall-clock limit in seconds, checked after every evaluation (status MAXTIME_REACHED; None or 0:
         no limit).
     constraint_handling
-        For problems with constraints, one of ``constraint_handling_names()``: ``"penalty"`` (static
-        penalty), ``"deb"`` (Deb's feasibility rules), ``"epsilon"`` (Takahama & Sakai's ε-constraint
-        method), ``"adaptive"`` (Lemonge & Barbosa's adaptive penalty); docs/problems.md.
+        For problems with constraints, a handler of :func:`miso_cpp.constraint_handlers`: ``"penalty"``
+        (static penalty), ``"deb"`` (Deb's feasibility rules), ``"epsilon"`` (Takahama & Sakai's
+        ε-constraint method), ``"adaptive"`` (Lemonge & Barbosa's adaptive penalty); by name, or with
+        values for its parameters: ``{"name": "epsilon", "theta": 0.5}``, ``"epsilon:theta=0.5"`` or
+        ``miso_cpp.ConstraintHandler("epsilon", theta=0.5)``. The penalty handler's ``penalty`` and
+        ``penalty_power`` override ``options["penalty"]`` and ``options["penalty_power"]``;
+        docs/constraints.md.
     record_diagnostics, record_positions
         Keep mean fitness, diversity Div(t), I_C and exploration/exploitation per iteration, and the
         population's positions, in ``result.history``.
@@ -575,12 +575,10 @@ def _split_equality_tol(options: Any, constraints: Any) -> tuple[Any, float | No
 
 
 def _check_run_args(method: str, pop_size: Any, max_iter: Any, max_evals: Any, stopval: Any,
-                    constraint_handling: str) -> str:
+                    constraint_handling: Any) -> str:
     """The canonical method name, after the checks that need no problem."""
     name = _canonical_method(method)
-    handlers = tuple(constraint_handling_names())
-    if not isinstance(constraint_handling, str) or constraint_handling not in handlers:
-        raise ValueError(f"constraint_handling must be one of {handlers}, got {constraint_handling!r}")
+    as_handler(constraint_handling)
     for label, value in (("pop_size", pop_size), ("max_iter", max_iter), ("max_evals", max_evals)):
         if value is None and label != "pop_size":
             continue
@@ -598,7 +596,7 @@ def _check_run_args(method: str, pop_size: Any, max_iter: Any, max_evals: Any, s
 
 def _run_options(dim: int, problem_obj: Any, *, name: str, pop_size: int, max_iter: Any, max_evals: Any,
                  seed: Any, polish: Any, options: Any, init: Any, stopval: Any, max_time: Any,
-                 constraint_handling: str, record_diagnostics: Any, record_positions: Any, x0: Any = None,
+                 constraint_handling: Any, record_diagnostics: Any, record_positions: Any, x0: Any = None,
                  sigma0: Any = None, lower: Any = None, upper: Any = None) -> dict[str, Any]:
     """The options dict the C++ run (and miso::AskTell) reads, every value checked; the seed is resolved
     here."""
@@ -623,7 +621,7 @@ def _run_options(dim: int, problem_obj: Any, *, name: str, pop_size: int, max_it
         "max_iter": iteration_limit(max_iter, max_evals),
         "max_evals": int(max_evals or 0),
         "seed": run_seed,
-        "constraint_handling": constraint_handling,
+        "constraint_handling": as_handler(constraint_handling).core_value(),
         "record_diagnostics": record_diagnostics,
         "record_positions": record_positions,
         "polish": polish,

@@ -297,7 +297,8 @@ class Task:
     params : str
         The algorithm's parameters as JSON.
     constraint_handling : str
-        As in :func:`miso_cpp.minimize`.
+        The handler and the parameters given, in the text form ``"epsilon:theta=0.5"``
+        (:class:`miso_cpp.ConstraintHandler`); ``minimize`` takes it as it is.
     record_diagnostics : bool
         Store diversity, I_C and exploration per iteration.
     """
@@ -348,7 +349,7 @@ def make_grid(
     max_iter: int | None = None,
     max_evals: int | None = None,
     params: dict[str, dict[str, Any]] | None = None,
-    constraint_handling: str = RUN_DEFAULTS["constraint_handling"],
+    constraint_handling: Any = RUN_DEFAULTS["constraint_handling"],
     record_diagnostics: bool = False,
 ) -> list[Task]:
     """Every (algorithm, problem, run) task of a grid, problems outermost.
@@ -374,8 +375,9 @@ def make_grid(
         N, T and the strict evaluation budget, as in :func:`miso_cpp.minimize`.
     params : dict, optional
         Maps an algorithm name to its parameters, e.g. ``{"MISO": {"branch_test": "q"}}``.
-    constraint_handling : str
-        As in :func:`miso_cpp.minimize`.
+    constraint_handling : str, dict or ConstraintHandler
+        As in :func:`miso_cpp.minimize`: a name or a name with parameters; the tasks (and the store's
+        rows) hold its text form, ``"epsilon:theta=0.5"``.
     record_diagnostics : bool
         Store diversity, I_C and exploration per iteration (for the Figs. 5-6 plots).
 
@@ -407,11 +409,9 @@ def make_grid(
     max_iter = iteration_limit(max_iter, max_evals)
     if not max_iter and not max_evals:
         raise ValueError("no budget: max_iter=0 (no iteration limit) needs max_evals")
-    from miso_cpp.optimize import constraint_handling_names
+    from miso_cpp.handlers import as_handler
 
-    handlers = tuple(constraint_handling_names())
-    if constraint_handling not in handlers:
-        raise ValueError(f"constraint_handling must be one of {handlers}, got {constraint_handling!r}")
+    constraint_handling = as_handler(constraint_handling).text
     _check_base_seed(base_seed)
     if run_indices is None:
         indices = list(range(runs))

@@ -10,16 +10,21 @@
 // (f, g) into what the algorithm sees, chosen by name) and pycma's constraint handlers (an
 // object updated once per iteration with the population's constraint values).
 //
-// Handlers are chosen by name through a registry; the four built in are registered here:
+// Handlers are chosen by name, with parameters, through a registry; the four built in are
+// registered here:
 //   "penalty"  static penalty f + λ·Σ max(0, g_k)^p (the paper's family of MATLAB codes);
+//              parameters penalty (λ) and penalty_power (p);
 //   "deb"      Deb's feasibility rules (Deb 2000);
-//   "epsilon"  the ε-constraint method (Takahama & Sakai 2006, 2010);
+//   "epsilon"  the ε-constraint method (Takahama & Sakai 2006, 2010); parameters theta, cp, tc;
 //   "adaptive" the adaptive penalty method APM (Lemonge & Barbosa 2004).
-// Code outside the library adds its own with register_constraint_handler(name, factory) and
-// selects it with RunOptions::constraint_handling = name.
+// Each handler describes its parameters in a table of ParamSpec (core/params.hpp), validated
+// exactly as an algorithm's parameters are. Code outside the library adds its own handler, with
+// or without parameters, with register_constraint_handler and selects it with
+// RunOptions::constraint_handling = ConstraintHandling(name, {{param, value}, ...}).
 #pragma once
 
 #include "miso/core/defaults.hpp"
+#include "miso/core/params.hpp"
 #include "miso/core/problem.hpp"
 #include "miso/core/types.hpp"
 
@@ -36,10 +41,14 @@
 
 namespace miso {
 
-/// The name of a registered constraint handler (RunOptions::constraint_handling). The
-/// built-in names are constants, so `ConstraintHandling::deb` reads as it did when this was an
-/// enum; any registered name converts from a string. A default-constructed one is the run
-/// default, the static penalty: the one place that default is written.
+/// Parameter values of a constraint handler by name, in the order they were given.
+using ConstraintParams = std::vector<std::pair<std::string, double>>;
+
+/// A registered constraint handler by name, with the values of some of its parameters
+/// (RunOptions::constraint_handling); a parameter not given takes its default. The built-in
+/// names are constants, so `ConstraintHandling::deb` reads as it did when this was an enum; any
+/// registered name converts from a string. A default-constructed one is the run default, the
+/// static penalty: the one place that default is written.
 class ConstraintHandling {
 public:
     static constexpr const char* penalty = "penalty";
@@ -48,23 +57,57 @@ public:
     static constexpr const char* adaptive = "adaptive";
 
     ConstraintHandling(const char* name = penalty) : m_name(name) {}
-    ConstraintHandling(std::string name) : m_name(std::move(name)) {}
+    ConstraintHandling(std::string name, ConstraintParams params = {})
+        : m_name(std::move(name)), m_params(std::move(params)) {}
     const std::string& name() const { return m_name; }
+    /// The parameters given, in the order given (checked against the handler's table when a run
+    /// or make_constraint_handler builds the handler).
+    const ConstraintParams& params() const { return m_params; }
+    /// Sets one parameter (replacing a value given before).
+    ConstraintHandling& set(const std::string& param, double value) {
+        for (auto& p : m_params)
+            if (p.first == param) {
+                p.second = value;
+                return *this;
+            }
+        m_params.emplace_back(param, value);
+        return *this;
+    }
 
 private:
     std::string m_name;
+    ConstraintParams m_params;
 };
 
-inline bool operator==(const ConstraintHandling& a, const ConstraintHandling& b) { return a.name() == b.name(); }
+inline bool operator==(const ConstraintHandling& a, const ConstraintHandling& b) {
+    return a.name() == b.name() && a.params() == b.params();
+}
 inline bool operator!=(const ConstraintHandling& a, const ConstraintHandling& b) { return !(a == b); }
-inline const std::string& to_string(const ConstraintHandling& c) { return c.name(); }
+/// "name", or "name:param=value,param=value" with the parameters given.
+inline std::string to_string(const ConstraintHandling& c) {
+    std::string s = c.name();
+    for (std::size_t i = 0; i < c.params().size(); ++i)
+        s += (i ? "," : ":") + c.params()[i].first + "=" + detail::fmt_double(c.params()[i].second);
+    return s;
+}
 
 /// The run's settings a handler is built from.
 struct ConstraintSettings {
     Index n_ineq = 0;            ///< number of constraints g_k
-    double penalty = defaults::penalty;  ///< λ of the static penalty (and the polish's weight of v)
-    double penalty_power = defaults::penalty_power;  ///< p of the static penalty
+    /// λ of the static penalty and the polish's weight of v: the handler's own "penalty"
+    /// parameter when it has one, the run's RunOptions::penalty otherwise.
+    double penalty = defaults::penalty;
+    double penalty_power = defaults::penalty_power;  ///< p of the static penalty (likewise)
     double feasibility_tol = 0.0;  ///< feasible when v = Σ max(0, g_k) <= this
+    /// Every parameter of the handler's table with its value for this run (checked), in table order.
+    ConstraintParams params;
+
+    /// The value of the handler's parameter `name`; std::logic_error if its table has none.
+    double param(const std::string& name) const {
+        for (const auto& p : params)
+            if (p.first == name) return p.second;
+        throw std::logic_error("constraint handler parameter '" + name + "' is not in the handler's table");
+    }
 };
 
 /// What a handler sees once per iteration: after initialize() (t = 0) and after each iteration
@@ -133,6 +176,16 @@ protected:
 class PenaltyHandler final : public ConstraintHandler {
 public:
     using ConstraintHandler::ConstraintHandler;
+    /// λ and p. A run that does not give them takes RunOptions::penalty and penalty_power, whose
+    /// values are checked against these specs too (detail::check_penalty).
+    static const std::vector<ParamSpec>& param_specs() {
+        static const std::vector<ParamSpec> specs = {
+            {"penalty", "lambda, the weight of the violations (under every handler also the polish's weight of v)",
+             defaults::penalty, 0.0, inf, false, {}, false},
+            {"penalty_power", "p, the exponent of each violation max(0, g_k)", defaults::penalty_power, 0.0, inf,
+             false, {}, true}};
+        return specs;
+    }
     Fitness fitness(double f, const Vec& g, double v) const override {
         double term = 0.0;
         if (v > 0.0) {
@@ -173,14 +226,26 @@ struct EpsilonOptions {
 /// (the initial population itself) the level is 0, i.e. Deb's rules.
 class EpsilonConstraintHandler final : public ConstraintHandler {
 public:
-    explicit EpsilonConstraintHandler(const ConstraintSettings& s, EpsilonOptions o = {})
-        : ConstraintHandler(s), m_o(o) {
-        if (!(o.theta > 0.0 && o.theta <= 1.0))
-            throw std::invalid_argument("epsilon theta must be in (0, 1], got " + detail::fmt_double(o.theta));
-        if (!(o.cp > 0.0) || !std::isfinite(o.cp))
-            throw std::invalid_argument("epsilon cp must be finite and > 0, got " + detail::fmt_double(o.cp));
-        if (!(o.tc > 0.0) || !std::isfinite(o.tc))
-            throw std::invalid_argument("epsilon tc must be finite and > 0, got " + detail::fmt_double(o.tc));
+    /// theta, cp and tc, with EpsilonOptions{}'s defaults.
+    static const std::vector<ParamSpec>& param_specs() {
+        static const EpsilonOptions d{};
+        static const std::vector<ParamSpec> specs = {
+            {"theta", "epsilon(0) is the violation of the theta*N-th least violating initial individual", d.theta,
+             0.0, 1.0, false, {}, true},
+            {"cp", "exponent of the decay epsilon(t) = epsilon(0)*(1 - t/T_c)^cp", d.cp, 0.0, inf, false, {}, true},
+            {"tc", "T_c = tc*T: epsilon is 0 from iteration T_c on", d.tc, 0.0, inf, false, {}, true}};
+        return specs;
+    }
+
+    /// The handler with the run's checked parameters (s.params: theta, cp, tc).
+    explicit EpsilonConstraintHandler(const ConstraintSettings& s)
+        : EpsilonConstraintHandler(s, EpsilonOptions{s.param("theta"), s.param("cp"), s.param("tc")}) {}
+    EpsilonConstraintHandler(const ConstraintSettings& s, EpsilonOptions o) : ConstraintHandler(s), m_o(o) {
+        const auto& specs = param_specs();
+        const std::string who = "constraint handler 'epsilon'";
+        detail::check_param_value(specs[0], o.theta, who);
+        detail::check_param_value(specs[1], o.cp, who);
+        detail::check_param_value(specs[2], o.tc, who);
     }
 
     Fitness fitness(double f, const Vec& g, double v) const override {
@@ -293,6 +358,14 @@ private:
 
 using ConstraintHandlerFactory = std::function<std::unique_ptr<ConstraintHandler>(const ConstraintSettings&)>;
 
+/// A registry entry: what constraint_handlers() lists and what a run builds its handler from.
+struct ConstraintHandlerInfo {
+    std::string name;
+    std::string doc;                ///< one line
+    std::vector<ParamSpec> params;  ///< the handler's parameters (ConstraintSettings::params)
+    ConstraintHandlerFactory make;
+};
+
 namespace detail {
 
 template <class H>
@@ -302,14 +375,20 @@ ConstraintHandlerFactory handler_factory() {
 
 struct ConstraintHandlerRegistry {
     std::mutex mutex;
-    std::vector<std::pair<std::string, ConstraintHandlerFactory>> entries;  ///< in registration order
+    std::vector<ConstraintHandlerInfo> entries;  ///< in registration order
 
     ConstraintHandlerRegistry() {
-        // The built-in handlers, one line each.
-        entries.emplace_back(ConstraintHandling::penalty, handler_factory<PenaltyHandler>());
-        entries.emplace_back(ConstraintHandling::deb, handler_factory<DebHandler>());
-        entries.emplace_back(ConstraintHandling::epsilon, handler_factory<EpsilonConstraintHandler>());
-        entries.emplace_back(ConstraintHandling::adaptive, handler_factory<AdaptivePenaltyHandler>());
+        // The built-in handlers, one entry each.
+        entries.push_back({ConstraintHandling::penalty, "static penalty f + lambda*sum max(0, g_k)^p",
+                           PenaltyHandler::param_specs(), handler_factory<PenaltyHandler>()});
+        entries.push_back({ConstraintHandling::deb, "Deb's feasibility rules: feasible by f, then by violation",
+                           {}, handler_factory<DebHandler>()});
+        entries.push_back({ConstraintHandling::epsilon,
+                           "epsilon-constraint method (Takahama & Sakai): Deb's rules with a decreasing tolerance",
+                           EpsilonConstraintHandler::param_specs(), handler_factory<EpsilonConstraintHandler>()});
+        entries.push_back({ConstraintHandling::adaptive,
+                           "adaptive penalty APM (Lemonge & Barbosa): coefficients from each iteration's averages",
+                           {}, handler_factory<AdaptivePenaltyHandler>()});
     }
 };
 
@@ -320,59 +399,137 @@ inline ConstraintHandlerRegistry& constraint_handler_registry() {
 
 inline std::string quoted_handler_names(const ConstraintHandlerRegistry& r) {
     std::string s;
-    for (const auto& e : r.entries) s += (s.empty() ? "'" : ", '") + e.first + "'";
+    for (const auto& e : r.entries) s += (s.empty() ? "'" : ", '") + e.name + "'";
     return s;
+}
+
+/// The entry of a registered name (a copy, so the lock is not held while it is used).
+inline ConstraintHandlerInfo find_constraint_handler(const std::string& name) {
+    auto& r = constraint_handler_registry();
+    std::lock_guard<std::mutex> lock(r.mutex);
+    for (const auto& e : r.entries)
+        if (e.name == name) return e;
+    throw std::invalid_argument("unknown constraint_handling '" + name + "'; expected one of " +
+                                quoted_handler_names(r));
+}
+
+/// The settings a run builds handler `h` with: the parameters given checked against the handler's
+/// table (unknown or repeated names and values outside a spec's range refused with
+/// std::invalid_argument naming them), every other parameter at its default, except that a
+/// parameter named "penalty" or "penalty_power" not given takes the run's value (s.penalty,
+/// s.penalty_power), and s.penalty, s.penalty_power take the handler's values of them.
+inline ConstraintSettings handler_settings(const ConstraintHandlerInfo& info, const ConstraintHandling& h,
+                                           ConstraintSettings s) {
+    const std::string who = "constraint handler '" + info.name + "'";
+    for (std::size_t i = 0; i < h.params().size(); ++i) {
+        const auto& given = h.params()[i];
+        const ParamSpec* spec = nullptr;
+        for (const auto& p : info.params)
+            if (p.name == given.first) spec = &p;
+        if (!spec) {
+            std::string known;
+            for (const auto& p : info.params) known += (known.empty() ? "" : ", ") + p.name;
+            throw std::invalid_argument("unknown parameter '" + given.first + "' for " + who +
+                                        "; known parameters: " + (known.empty() ? "(none)" : known));
+        }
+        for (std::size_t j = 0; j < i; ++j)
+            if (h.params()[j].first == given.first)
+                throw std::invalid_argument("parameter '" + given.first + "' of " + who + " is given twice");
+        check_param_value(*spec, given.second, who);
+    }
+    s.params.clear();
+    for (const auto& p : info.params) {
+        double value = p.name == "penalty" ? s.penalty : p.name == "penalty_power" ? s.penalty_power : p.default_value;
+        for (const auto& given : h.params())
+            if (given.first == p.name) value = given.second;
+        s.params.emplace_back(p.name, value);
+        if (p.name == "penalty") s.penalty = value;
+        if (p.name == "penalty_power") s.penalty_power = value;
+    }
+    return s;
+}
+
+/// The checks of the run options' penalty and penalty_power: the static penalty's own specs.
+inline void check_penalty(double v) {
+    check_param_value(PenaltyHandler::param_specs()[0], v, "constraint handler 'penalty'");
+}
+inline void check_penalty_power(double v) {
+    check_param_value(PenaltyHandler::param_specs()[1], v, "constraint handler 'penalty'");
 }
 
 }  // namespace detail
 
-/// Registers a handler under a new name; throws std::invalid_argument for an empty or taken
-/// name or an empty factory.
-inline void register_constraint_handler(const std::string& name, ConstraintHandlerFactory factory) {
-    if (name.empty()) throw std::invalid_argument("constraint handler name must not be empty");
-    if (!factory) throw std::invalid_argument("constraint handler '" + name + "' has no factory");
+/// Registers a handler and its parameter table; throws std::invalid_argument for an empty or
+/// taken name, an empty factory, a parameter named twice or a default outside its own range.
+inline void register_constraint_handler(ConstraintHandlerInfo info) {
+    if (info.name.empty()) throw std::invalid_argument("constraint handler name must not be empty");
+    if (!info.make) throw std::invalid_argument("constraint handler '" + info.name + "' has no factory");
+    for (std::size_t i = 0; i < info.params.size(); ++i) {
+        const auto& p = info.params[i];
+        if (p.name.empty()) throw std::invalid_argument("a parameter of constraint handler '" + info.name + "' has no name");
+        for (std::size_t j = 0; j < i; ++j)
+            if (info.params[j].name == p.name)
+                throw std::invalid_argument("constraint handler '" + info.name + "' declares parameter '" + p.name +
+                                            "' twice");
+        if (!detail::accepts(p, p.default_value))
+            throw std::invalid_argument("the default " + detail::fmt_double(p.default_value) + " of parameter '" +
+                                        p.name + "' of constraint handler '" + info.name + "' is outside its range " +
+                                        detail::range_text(p));
+    }
     auto& r = detail::constraint_handler_registry();
     std::lock_guard<std::mutex> lock(r.mutex);
     for (const auto& e : r.entries)
-        if (e.first == name) throw std::invalid_argument("constraint handler '" + name + "' is already registered");
-    r.entries.emplace_back(name, std::move(factory));
+        if (e.name == info.name)
+            throw std::invalid_argument("constraint handler '" + info.name + "' is already registered");
+    r.entries.push_back(std::move(info));
+}
+
+/// Registers a handler without parameters under a new name.
+inline void register_constraint_handler(const std::string& name, ConstraintHandlerFactory factory,
+                                        std::string doc = "") {
+    register_constraint_handler(ConstraintHandlerInfo{name, std::move(doc), {}, std::move(factory)});
+}
+
+/// The registered handlers with their parameters, built-in ones first.
+inline std::vector<ConstraintHandlerInfo> constraint_handlers() {
+    auto& r = detail::constraint_handler_registry();
+    std::lock_guard<std::mutex> lock(r.mutex);
+    return r.entries;
 }
 
 /// The registered names, built-in ones first: what constraint_handling accepts.
 inline std::vector<std::string> constraint_handler_names() {
-    auto& r = detail::constraint_handler_registry();
-    std::lock_guard<std::mutex> lock(r.mutex);
     std::vector<std::string> names;
-    for (const auto& e : r.entries) names.push_back(e.first);
+    for (const auto& e : constraint_handlers()) names.push_back(e.name);
     return names;
 }
 
-/// A new handler of the given name for one run; throws std::invalid_argument for an unknown name.
-inline std::unique_ptr<ConstraintHandler> make_constraint_handler(const ConstraintHandling& name,
+/// A new handler for one run; throws std::invalid_argument for an unknown name, or an unknown or
+/// out-of-range parameter (detail::handler_settings).
+inline std::unique_ptr<ConstraintHandler> make_constraint_handler(const ConstraintHandling& handling,
                                                                   const ConstraintSettings& s) {
-    ConstraintHandlerFactory f;
-    {
-        auto& r = detail::constraint_handler_registry();
-        std::lock_guard<std::mutex> lock(r.mutex);
-        for (const auto& e : r.entries)
-            if (e.first == name.name()) f = e.second;
-        if (!f)
-            throw std::invalid_argument("unknown constraint_handling '" + name.name() + "'; expected one of " +
-                                        detail::quoted_handler_names(r));
-    }
-    auto h = f(s);
-    if (!h) throw std::invalid_argument("constraint handler '" + name.name() + "' factory returned nothing");
+    const auto info = detail::find_constraint_handler(handling.name());
+    auto h = info.make(detail::handler_settings(info, handling, s));
+    if (!h) throw std::invalid_argument("constraint handler '" + handling.name() + "' factory returned nothing");
     return h;
+}
+
+/// Checks a handler and its parameters (as a run would) and returns it: the early refusal of a
+/// bad constraint_handling, before any evaluation.
+inline ConstraintHandling checked_constraint_handling(const ConstraintHandling& handling) {
+    detail::handler_settings(detail::find_constraint_handler(handling.name()), handling, ConstraintSettings{});
+    return handling;
 }
 
 /// Checks that s names a registered handler and returns it as a ConstraintHandling.
 inline ConstraintHandling constraint_handling_from_string(const std::string& s) {
-    auto& r = detail::constraint_handler_registry();
-    std::lock_guard<std::mutex> lock(r.mutex);
-    for (const auto& e : r.entries)
-        if (e.first == s) return ConstraintHandling(s);
-    throw std::invalid_argument("unknown constraint_handling '" + s + "'; expected one of " +
-                                detail::quoted_handler_names(r));
+    return checked_constraint_handling(ConstraintHandling(s));
+}
+
+/// The values a run of `handling` uses for every parameter of its handler, in table order.
+inline ConstraintParams constraint_handler_values(const ConstraintHandling& handling,
+                                                  const ConstraintSettings& s = {}) {
+    return detail::handler_settings(detail::find_constraint_handler(handling.name()), handling, s).params;
 }
 
 }  // namespace miso

@@ -31,14 +31,6 @@ namespace detail {
 inline void check_not_nan(const char* option, double v) {
     if (std::isnan(v)) throw std::invalid_argument(std::string(option) + " must not be NaN");
 }
-inline void check_penalty(double v) {
-    if (!(v >= 0.0) || !std::isfinite(v))
-        throw std::invalid_argument("penalty must be finite and >= 0, got " + fmt_double(v));
-}
-inline void check_penalty_power(double v) {
-    if (!(v > 0.0) || !std::isfinite(v))
-        throw std::invalid_argument("penalty_power must be finite and > 0, got " + fmt_double(v));
-}
 inline void check_polish_fraction(double v) {
     if (!(v > 0.0 && v < 1.0)) throw std::invalid_argument("polish_fraction must be in (0, 1), got " + fmt_double(v));
 }
@@ -52,10 +44,11 @@ struct EvaluatorOptions {
     double stopval = -inf;
     /// Wall-clock limit in seconds (<= 0 = off).
     double max_time = 0.0;
-    /// The registered constraint handler (core/constraint_handler.hpp) the run uses; default
-    /// ConstraintHandling{}, the static penalty.
+    /// The registered constraint handler (core/constraint_handler.hpp) the run uses, with its
+    /// parameters; default ConstraintHandling{}, the static penalty.
     ConstraintHandling constraint_handling;
-    /// Penalty coefficient and exponent of the static penalty.
+    /// Penalty coefficient and exponent of the static penalty when constraint_handling does not
+    /// give them (and the polish's weight of v under every handler).
     double penalty = defaults::penalty;
     double penalty_power = defaults::penalty_power;
     /// A point is feasible when its total violation Σ max(0, g_k) is <= this.
@@ -84,7 +77,7 @@ public:
         m_opt.check();
         m_handler = make_constraint_handler(
             m_opt.constraint_handling,
-            ConstraintSettings{m_n_ineq, m_opt.penalty, m_opt.penalty_power, m_opt.feasibility_tol});
+            ConstraintSettings{m_n_ineq, m_opt.penalty, m_opt.penalty_power, m_opt.feasibility_tol, {}});
         m_observe = m_handler->observes_iterations();
         detail::check_bounds(m_lower, m_upper);
         if (m_lower.size() != m_dim)

@@ -54,11 +54,14 @@ struct RunOptions {
     double max_time = 0.0;
     std::uint64_t seed = 0;
 
-    /// A registered constraint handler by name (core/constraint_handler.hpp): "penalty",
-    /// "deb", "epsilon", "adaptive" or one registered with register_constraint_handler; default
-    /// ConstraintHandling{}, the static penalty.
+    /// A registered constraint handler by name, with parameters (core/constraint_handler.hpp):
+    /// "penalty", "deb", "epsilon", "adaptive" or one registered with
+    /// register_constraint_handler, e.g. ConstraintHandling("epsilon", {{"theta", 0.5}});
+    /// default ConstraintHandling{}, the static penalty.
     ConstraintHandling constraint_handling;
-    /// Static penalty λ·Σ max(0, g_k)^p (core/defaults.hpp says where λ and p come from).
+    /// Static penalty λ·Σ max(0, g_k)^p (core/defaults.hpp says where λ and p come from): the
+    /// penalty handler's parameters when constraint_handling does not give them; λ is also the
+    /// polish's weight of the violation under every handler.
     double penalty = defaults::penalty;
     double penalty_power = defaults::penalty_power;
     /// Feasible when the total violation is <= this; < 0 means the problem's own tolerance.

@@ -31,6 +31,7 @@ struct ParamSpec {
     double max_value = inf;   ///< inclusive
     bool integer = false;
     std::vector<std::string> choices;  ///< non-empty for a choice parameter (value = index)
+    bool min_open = false;  ///< true: min_value itself is refused (a value must be > min_value)
 };
 
 namespace detail {
@@ -40,19 +41,20 @@ inline std::string lower_case(std::string s) {
     return s;
 }
 
-/// The values set_param accepts for a spec: finite values in [min_value, max_value] (integers
-/// for an integer or choice parameter). Non-finite values are refused even where a bound is
-/// infinite: no constant of an algorithm is meaningful at +-inf, so an infinite bound is open.
+/// The values set_param accepts for a spec: finite values in [min_value, max_value] ((min_value,
+/// max_value] when min_open; integers for an integer or choice parameter). Non-finite values are
+/// refused even where a bound is infinite: no constant of an algorithm is meaningful at +-inf, so
+/// an infinite bound is open.
 inline bool accepts(const ParamSpec& s, double value) {
-    return std::isfinite(value) && value >= s.min_value && value <= s.max_value &&
-           (!s.integer || value == std::floor(value));
+    return std::isfinite(value) && (s.min_open ? value > s.min_value : value >= s.min_value) &&
+           value <= s.max_value && (!s.integer || value == std::floor(value));
 }
 
 /// How the refusal of set_param writes the accepted values: exactly the set accepts() tests
 /// (an infinite bound is written open, "[0, inf)").
 inline std::string range_text(const ParamSpec& s) {
     if (!s.choices.empty()) return "a choice index 0.." + std::to_string(s.choices.size() - 1);
-    return (std::isfinite(s.min_value) ? "[" : "(") + fmt_double(s.min_value) + ", " + fmt_double(s.max_value) +
+    return (std::isfinite(s.min_value) && !s.min_open ? "[" : "(") + fmt_double(s.min_value) + ", " + fmt_double(s.max_value) +
            (std::isfinite(s.max_value) ? "]" : ")") + (s.integer ? " (integer)" : "");
 }
 
@@ -81,7 +83,7 @@ public:
                     bool integer = false) {
         static_assert(std::is_base_of<C, P>::value, "the parameter must be a member of the params struct");
         double P::*field = member;
-        m_entries.push_back({ParamSpec{std::move(name), std::move(doc), 0.0, lo, hi, integer, {}},
+        m_entries.push_back({ParamSpec{std::move(name), std::move(doc), 0.0, lo, hi, integer, {}, false},
                              [field](const P& p) { return p.*field; },
                              [field](P& p, double v) { p.*field = v; }});
         return *this;
@@ -103,7 +105,7 @@ public:
             names.push_back(choices[i].first);
         }
         const double hi = static_cast<double>(names.size()) - 1.0;
-        m_entries.push_back({ParamSpec{std::move(name), std::move(doc), 0.0, 0.0, hi, true, std::move(names)},
+        m_entries.push_back({ParamSpec{std::move(name), std::move(doc), 0.0, 0.0, hi, true, std::move(names), false},
                              [field](const P& p) { return static_cast<double>(static_cast<int>(p.*field)); },
                              [field](P& p, double v) { p.*field = static_cast<E>(static_cast<int>(v)); }});
         return *this;

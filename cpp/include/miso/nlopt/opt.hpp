@@ -13,8 +13,8 @@
 //    and ESCH do);
 //  - inequality constraints are supported by every method through the run's constraint
 //    handling: any registered handler (core/constraint_handler.hpp), static penalty by default,
-//    chosen by name (set_constraint_handling("deb")) or by its index in
-//    constraint_handler_names() (set_param("constraint_handling", 1));
+//    chosen by name, with its parameters (set_constraint_handling("epsilon", {{"theta", 0.5}})),
+//    or by its index in constraint_handler_names() (set_param("constraint_handling", 1));
 //    an equality constraint h(x) = 0 is handled as |h(x)| - tol <= 0;
 //  - set_local_optimizer(local) turns on the polish by local.get_algorithm() inside the budget;
 //  - a run that saw no finite objective value ends in FAILURE (thrown as std::runtime_error, as
@@ -206,12 +206,26 @@ public:
     }
 
     /// Extension: the constraint handler by name, any of constraint_handler_names() (the built-in
-    /// "penalty", "deb", "epsilon", "adaptive" and any registered one); throws invalid_argument
-    /// for an unknown name.
-    void set_constraint_handling(const std::string& name) {
-        m_s.constraint_handling = constraint_handling_from_string(name);
+    /// "penalty", "deb", "epsilon", "adaptive" and any registered one), with values for some of
+    /// its parameters (constraint_handlers() lists them; the others keep their defaults). Throws
+    /// invalid_argument for an unknown name, an unknown parameter or a value outside its range,
+    /// when it is set.
+    void set_constraint_handling(const std::string& name, const ConstraintParams& params = {}) {
+        m_s.constraint_handling = checked_constraint_handling(ConstraintHandling(name, params));
     }
     const std::string& get_constraint_handling() const { return m_s.constraint_handling.name(); }
+    /// Extension: the value the runs use for parameter `name` of the current handler (given, or its
+    /// default; "penalty" and "penalty_power" default to set_param's values); invalid_argument if the
+    /// handler has no such parameter.
+    double get_constraint_handling_param(const std::string& name) const {
+        ConstraintSettings s;
+        s.penalty = m_s.penalty;
+        s.penalty_power = m_s.penalty_power;
+        for (const auto& p : constraint_handler_values(m_s.constraint_handling, s))
+            if (p.first == name) return p.second;
+        throw std::invalid_argument("constraint handler '" + m_s.constraint_handling.name() +
+                                    "' has no parameter '" + name + "'");
+    }
 
     /// Algorithm parameters by name (the algorithm's own, plus "constraint_handling" = the
     /// handler's index in constraint_handler_names(), "penalty", "penalty_power", "polish" 0/1
