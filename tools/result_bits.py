@@ -1,7 +1,8 @@
 """Write the exact results of a fixed set of seeded runs, one line per run, for `cmp`.
 
 Every built-in method runs on a few CEC problems, an engineering problem under every
-constraint handler, and a callable; each line holds the method, the problem, the seed, the
+constraint handler, and a callable; a few methods run under handlers with non-default
+parameters (last, so a file written before they were added is a prefix of the new one); each line holds the method, the problem, the seed, the
 evaluation count and the result's x and f as hexadecimal floats, so two files are equal
 exactly when every result bit is. A refactoring that must not change results is checked with
 
@@ -35,7 +36,7 @@ def runs():
     problems = [("cec2017 F1 D10", lambda: miso_cpp.cec2017(1, 10)),
                 ("cec2017 F5 D10", lambda: miso_cpp.cec2017(5, 10)),
                 ("cec2022 F6 D10", lambda: miso_cpp.cec2022(6, 10))]
-    handlers = miso_cpp.optimize.constraint_handling_names()
+    handlers = miso_cpp.handlers.constraint_handling_names()
     sphere = lambda x: float(np.dot(x - 0.3, x - 0.3))  # noqa: E731
     for name in names:
         budget = 2000 if name.startswith("nlopt:") or name in ("LSHADE", "jSO") else 1500
@@ -50,6 +51,11 @@ def runs():
             sphere, [(-2, 2)] * 4, method=name, seed=5, max_iter=20, pop_size=12)
         yield name, "speed_reducer polish", 9, miso_cpp.minimize(
             miso_cpp.engineering("speed_reducer"), method=name, seed=9, max_evals=budget, polish=True)
+    for name in ("MISO", "SO", "LSHADE"):
+        for handler in ("epsilon:theta=0.5,cp=2,tc=0.5", "penalty:penalty=1000,penalty_power=1"):
+            res = miso_cpp.minimize(miso_cpp.engineering("speed_reducer"), method=name, seed=3, max_evals=1500,
+                                    constraint_handling=handler)
+            yield name, f"speed_reducer {handler}", 3, res
 
 
 def main(argv=None) -> int:

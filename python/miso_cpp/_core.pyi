@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AskTell', 'CecProblem', 'EngineeringProblem', 'Problem', 'callable_problem', 'cec2017', 'cec2017_available', 'cec2022', 'cec2022_available', 'cec_kernel', 'cec_kernel_builds', 'cec_kernels_available', 'check_bounds', 'classic_names', 'classic_problem', 'constraint_handling_names', 'engineering_problem_names', 'engineering_variants', 'make_engineering', 'methods', 'objective_value', 'objective_values', 'register_external', 'run', 'run_defaults', 'set_cec_kernel', 'unregister_external']
+__all__: list[str] = ['AskTell', 'CecProblem', 'EngineeringProblem', 'Problem', 'callable_problem', 'cec2017', 'cec2017_available', 'cec2022', 'cec2022_available', 'cec_kernel', 'cec_kernel_builds', 'cec_kernels_available', 'check_bounds', 'classic_names', 'classic_problem', 'constraint_handlers', 'constraint_handling_values', 'engineering_problem_names', 'engineering_variants', 'make_engineering', 'methods', 'objective_value', 'objective_values', 'register_external', 'run', 'run_defaults', 'set_cec_kernel', 'unregister_external']
 class Problem:
     """
     A box-bounded problem implemented in C++ (or a wrapped callable).
@@ -214,9 +214,13 @@ def classic_problem(function: str, dim: typing.SupportsInt | typing.SupportsInde
     """
     a classic test function (sphere, rastrigin, ...) in C++, optionally shifted
     """
-def constraint_handling_names() -> list[str]:
+def constraint_handlers() -> list:
     """
-    the registered constraint handlers' names
+    the registered constraint handlers (the built-in ones, then those registered at run time) with their parameters: name, doc, default, min, max, min_open, integer, range
+    """
+def constraint_handling_values(handling: typing.Any) -> dict:
+    """
+    the values a run of a handler (a name or a dict {'name': name, parameter: value}) uses for each of its parameters, in table order; ValueError naming an unknown handler or parameter or a value out of range
     """
 def engineering_problem_names() -> list[str]:
     ...

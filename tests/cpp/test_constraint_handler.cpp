@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -295,4 +296,200 @@ TEST_CASE("epsilon and adaptive run MISO to feasible points on the engineering p
             CHECK(r2.f == r.f);
         }
     }
+}
+
+namespace {
+
+/// The accepted values as range_text prints them, read back: "[lo, hi]", "(lo, hi]", "[lo, inf)".
+struct PrintedRange {
+    double lo, hi;
+    bool lo_open, hi_open;
+    bool contains(double v) const {
+        return std::isfinite(v) && (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+    }
+};
+
+PrintedRange read_range(const std::string& text) {
+    REQUIRE(text.size() >= 5);
+    const auto comma = text.find(", ");
+    REQUIRE(comma != std::string::npos);
+    const auto close = text.find_first_of(")]", comma);
+    REQUIRE(close != std::string::npos);
+    PrintedRange r{};
+    r.lo_open = text[0] == '(';
+    r.hi_open = text[close] == ')';
+    r.lo = std::stod(text.substr(1, comma - 1));
+    r.hi = std::stod(text.substr(comma + 2, close - comma - 2));
+    return r;
+}
+
+bool handler_accepts(const std::string& handler, const std::string& param, double v) {
+    try {
+        miso::checked_constraint_handling(miso::ConstraintHandling(handler, {{param, v}}));
+        return true;
+    } catch (const std::invalid_argument&) {
+        return false;
+    }
+}
+
+}  // namespace
+
+TEST_CASE("handler parameters: the tables, and every value accepted exactly when in its printed range") {
+    const auto handlers = miso::constraint_handlers();
+    REQUIRE(handlers.size() >= 4);
+    auto find = [&](const std::string& n) -> const miso::ConstraintHandlerInfo& {
+        for (const auto& h : handlers)
+            if (h.name == n) return h;
+        FAIL("no handler " << n);
+        return handlers[0];
+    };
+    std::vector<std::string> names;
+    for (const auto& p : find("epsilon").params) names.push_back(p.name);
+    CHECK(names == std::vector<std::string>{"theta", "cp", "tc"});
+    CHECK(find("epsilon").params[0].default_value == miso::EpsilonOptions{}.theta);
+    CHECK(miso::detail::range_text(find("epsilon").params[0]) == "(0, 1]");
+    CHECK(find("penalty").params[0].name == "penalty");
+    CHECK(find("penalty").params[0].default_value == miso::defaults::penalty);
+    CHECK(find("penalty").params[1].default_value == miso::defaults::penalty_power);
+    CHECK(find("deb").params.empty());
+    CHECK(miso::constraint_handler_names()[0] == handlers[0].name);
+
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const double inf = std::numeric_limits<double>::infinity();
+    int checked = 0;
+    for (const auto& h : handlers)
+        for (const auto& p : h.params) {
+            const auto range = read_range(miso::detail::range_text(p));
+            std::vector<double> probes = {nan, inf, -inf, 0.0, -1.0, 1.0, 0.5, 1e300, -1e300, p.default_value};
+            for (double edge : {range.lo, range.hi})
+                if (std::isfinite(edge))
+                    for (double v : {edge, std::nextafter(edge, -inf), std::nextafter(edge, inf)}) probes.push_back(v);
+            for (double v : probes) {
+                INFO(h.name << "." << p.name << " = " << v << " printed " << miso::detail::range_text(p));
+                CHECK(handler_accepts(h.name, p.name, v) == range.contains(v));
+                ++checked;
+            }
+        }
+    CHECK(checked > 50);
+
+    CHECK_THROWS_WITH_AS(miso::checked_constraint_handling(miso::ConstraintHandling("epsilon", {{"thetta", 0.5}})),
+                         "unknown parameter 'thetta' for constraint handler 'epsilon'; known parameters: theta, cp, tc",
+                         std::invalid_argument);
+    CHECK_THROWS_WITH_AS(miso::checked_constraint_handling(miso::ConstraintHandling("deb", {{"theta", 0.5}})),
+                         "unknown parameter 'theta' for constraint handler 'deb'; known parameters: (none)",
+                         std::invalid_argument);
+    CHECK_THROWS_WITH_AS(miso::checked_constraint_handling(miso::ConstraintHandling("epsilon", {{"theta", nan}})),
+                         "invalid value nan for parameter 'theta' of constraint handler 'epsilon': expected (0, 1]",
+                         std::invalid_argument);
+    CHECK_THROWS_AS(miso::checked_constraint_handling(miso::ConstraintHandling("epsilon", {{"cp", 1}, {"cp", 2}})),
+                    std::invalid_argument);
+    CHECK(miso::to_string(miso::ConstraintHandling("epsilon", {{"theta", 0.5}, {"cp", 3}})) ==
+          "epsilon:theta=0.5,cp=3");
+
+    // The values a run uses: given ones, defaults, and the run's penalty for the penalty handler.
+    miso::ConstraintSettings s;
+    s.penalty = 123.0;
+    const auto v = miso::constraint_handler_values(miso::ConstraintHandling("epsilon", {{"cp", 2}}), s);
+    CHECK(v == miso::ConstraintParams{{"theta", 0.2}, {"cp", 2.0}, {"tc", 0.2}});
+    CHECK(miso::constraint_handler_values(miso::ConstraintHandling("penalty"), s) ==
+          miso::ConstraintParams{{"penalty", 123.0}, {"penalty_power", 2.0}});
+    CHECK(miso::constraint_handler_values(miso::ConstraintHandling("penalty", {{"penalty", 5.0}}), s)[0].second == 5.0);
+}
+
+TEST_CASE("handler parameters change the run; their defaults given explicitly do not") {
+    const auto p = miso::make_engineering("speed_reducer");
+    auto run = [&](const miso::ConstraintHandling& h, double penalty = miso::defaults::penalty) {
+        miso::RunOptions o;
+        o.pop_size = 20;
+        o.max_iter = 60;
+        o.seed = 7;
+        o.constraint_handling = h;
+        o.penalty = penalty;
+        return miso::make_optimizer("MISO")->run(*p, o);
+    };
+    const auto eps = run(miso::ConstraintHandling::epsilon);
+    const auto eps_same = run(miso::ConstraintHandling("epsilon", {{"theta", 0.2}, {"cp", 5.0}, {"tc", 0.2}}));
+    CHECK(eps.f == eps_same.f);
+    CHECK(eps.x == eps_same.x);
+    const auto eps_wide = run(miso::ConstraintHandling("epsilon", {{"theta", 1.0}, {"tc", 0.9}}));
+    CHECK(eps_wide.f != eps.f);
+
+    const auto pen = run(miso::ConstraintHandling::penalty);
+    CHECK(run(miso::ConstraintHandling("penalty", {{"penalty", miso::defaults::penalty}})).f == pen.f);
+    // RunOptions::penalty is the handler's penalty when the handler does not give it; given, it wins.
+    const auto weak = run(miso::ConstraintHandling("penalty", {{"penalty", 1e-3}}));
+    CHECK(weak.f != pen.f);
+    CHECK(run(miso::ConstraintHandling::penalty, 1e-3).f == weak.f);
+    CHECK(run(miso::ConstraintHandling("penalty", {{"penalty", 1e-3}}), 1e9).f == weak.f);
+
+    // Refused before the first evaluation.
+    miso::RunOptions o;
+    o.constraint_handling = miso::ConstraintHandling("epsilon", {{"theta", 1.5}});
+    CHECK_THROWS_WITH_AS(miso::make_optimizer("MISO")->run(*p, o), doctest::Contains("'theta'"),
+                         std::invalid_argument);
+}
+
+namespace {
+
+/// A handler with a parameter, defined in this test file only: f + weight·v.
+class WeightedToy final : public miso::ConstraintHandler {
+public:
+    explicit WeightedToy(const miso::ConstraintSettings& s) : ConstraintHandler(s), m_weight(s.param("weight")) {}
+    miso::Fitness fitness(double f, const miso::Vec& g, double v) const override {
+        (void)g;
+        return miso::Fitness{f + m_weight * v, 0.0};
+    }
+
+private:
+    double m_weight;
+};
+
+}  // namespace
+
+TEST_CASE("a handler registered from outside declares parameters; miso::opt sets them") {
+    miso::register_constraint_handler(miso::ConstraintHandlerInfo{
+        "toy_weighted", "f + weight*v",
+        {miso::ParamSpec{"weight", "the weight of v", 10.0, 0.0, 1e12, false, {}, true}},
+        miso::detail::handler_factory<WeightedToy>()});
+    const auto handlers = miso::constraint_handlers();
+    const auto it = std::find_if(handlers.begin(), handlers.end(),
+                                 [](const miso::ConstraintHandlerInfo& h) { return h.name == "toy_weighted"; });
+    REQUIRE(it != handlers.end());
+    CHECK(miso::detail::range_text(it->params.at(0)) == "(0, 1000000000000]");
+    CHECK_THROWS_WITH_AS(miso::register_constraint_handler(miso::ConstraintHandlerInfo{
+                             "toy_bad_default", "", {miso::ParamSpec{"w", "", -1.0, 0.0, 1.0, false, {}, false}},
+                             miso::detail::handler_factory<WeightedToy>()}),
+                         doctest::Contains("outside its range"), std::invalid_argument);
+
+    const auto p = miso::make_engineering("spring");
+    miso::RunOptions o;
+    o.pop_size = 20;
+    o.max_iter = 30;
+    o.seed = 3;
+    o.constraint_handling = miso::ConstraintHandling("toy_weighted", {{"weight", 1e6}});
+    const auto heavy = miso::make_optimizer("GWO")->run(*p, o);
+    o.constraint_handling = miso::ConstraintHandling("toy_weighted", {{"weight", 1e-6}});
+    const auto light = miso::make_optimizer("GWO")->run(*p, o);
+    CHECK(heavy.f != light.f);
+    CHECK(light.violation > heavy.violation);
+    o.constraint_handling = miso::ConstraintHandling("toy_weighted", {{"weight", 0.0}});
+    CHECK_THROWS_WITH_AS(miso::make_optimizer("GWO")->run(*p, o),
+                         "invalid value 0 for parameter 'weight' of constraint handler 'toy_weighted': expected "
+                         "(0, 1000000000000]",
+                         std::invalid_argument);
+
+    miso::opt nl("MISO", 2);
+    CHECK(nl.get_constraint_handling_param("penalty") == miso::defaults::penalty);
+    nl.set_param("penalty", 7.0);
+    CHECK(nl.get_constraint_handling_param("penalty") == 7.0);
+    nl.set_constraint_handling("epsilon", {{"theta", 0.5}});
+    CHECK(nl.get_constraint_handling() == "epsilon");
+    CHECK(nl.get_constraint_handling_param("theta") == 0.5);
+    CHECK(nl.get_constraint_handling_param("cp") == miso::EpsilonOptions{}.cp);
+    CHECK_THROWS_AS(nl.get_constraint_handling_param("weight"), std::invalid_argument);
+    CHECK_THROWS_WITH_AS(nl.set_constraint_handling("epsilon", {{"theta", 0.0}}),
+                         doctest::Contains("parameter 'theta' of constraint handler 'epsilon'"), std::invalid_argument);
+    CHECK(nl.get_constraint_handling_param("theta") == 0.5);  // a refused setting leaves the previous one
+    nl.set_constraint_handling("toy_weighted", {{"weight", 2.0}});
+    CHECK(nl.get_constraint_handling_param("weight") == 2.0);
 }

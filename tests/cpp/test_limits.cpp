@@ -340,9 +340,11 @@ TEST_CASE("limits: every miso::opt setter validates its value when it is set") {
     CHECK(refusal([&] { o.set_xtol_rel(nan); }) == "xtol_rel must not be NaN");
     CHECK(refusal([&] { o.set_xtol_abs(nan); }) == "xtol_abs must not be NaN");
     CHECK(refusal([&] { o.set_xtol_abs(std::vector<double>{0.0, nan, 0.0}); }) == "xtol_abs must not be NaN");
-    CHECK(refusal([&] { o.set_param("penalty", -1.0); }).find("penalty must be finite and >= 0") == 0);
-    CHECK(refusal([&] { o.set_param("penalty", inf); }).find("penalty must be finite and >= 0") == 0);
-    CHECK(refusal([&] { o.set_param("penalty_power", 0.0); }).find("penalty_power must be finite and > 0") == 0);
+    CHECK(refusal([&] { o.set_param("penalty", -1.0); }) ==
+          "invalid value -1 for parameter 'penalty' of constraint handler 'penalty': expected [0, inf)");
+    CHECK(refusal([&] { o.set_param("penalty", inf); }).find("invalid value inf for parameter 'penalty'") == 0);
+    CHECK(refusal([&] { o.set_param("penalty_power", 0.0); }) ==
+          "invalid value 0 for parameter 'penalty_power' of constraint handler 'penalty': expected (0, inf)");
     CHECK(refusal([&] { o.set_param("polish_fraction", 1.0); }).find("polish_fraction must be in (0, 1)") == 0);
     CHECK(refusal([&] { o.set_param("polish_fraction", nan); }).find("polish_fraction must be in (0, 1)") == 0);
     CHECK(refusal([&] { o.set_param("polish", 2.0); }).find("invalid value 2 for polish") == 0);

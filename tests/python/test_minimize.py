@@ -221,7 +221,7 @@ def test_diagnostics():
         ({"bounds": [(0, 1)], "seed": -1}, "seed must be in"),
         ({"bounds": [(0, 1)], "seed": "abc"}, "seed must be an int"),
         ({"bounds": [(0, 1)], "init": np.zeros((1, 3))}, r"init must have shape \(k, 1\)"),
-        ({"bounds": [(0, 1)], "constraint_handling": "x"}, "constraint_handling must be one of"),
+        ({"bounds": [(0, 1)], "constraint_handling": "x"}, "unknown constraint_handling 'x'; expected one of 'penalty'"),
     ],
 )
 def test_bad_inputs(kwargs, match):
@@ -395,7 +395,7 @@ def test_wrong_vectorized_shapes_say_what_was_returned_and_expected(make, return
         ({"vectorized": 1}, "vectorized must be True or False"),
         ({"record_diagnostics": None}, "record_diagnostics must be True or False"),
         ({"callback": 3}, "callback must be callable"),
-        ({"constraint_handling": 1}, "constraint_handling must be one of"),
+        ({"constraint_handling": 1}, "constraint_handling must be a handler name"),
     ],
 )
 def test_options_of_the_wrong_kind_name_the_parameter(kwargs, match):

@@ -108,6 +108,13 @@ struct ConstraintSettings {
             if (p.first == name) return p.second;
         throw std::logic_error("constraint handler parameter '" + name + "' is not in the handler's table");
     }
+    /// The value of parameter `name`, or `fallback` when params does not list it (settings made by
+    /// hand for a handler constructed directly rather than by make_constraint_handler).
+    double param_or(const std::string& name, double fallback) const {
+        for (const auto& p : params)
+            if (p.first == name) return p.second;
+        return fallback;
+    }
 };
 
 /// What a handler sees once per iteration: after initialize() (t = 0) and after each iteration
@@ -237,9 +244,12 @@ public:
         return specs;
     }
 
-    /// The handler with the run's checked parameters (s.params: theta, cp, tc).
+    /// The handler with the run's parameters (s.params: theta, cp, tc; EpsilonOptions{}'s where
+    /// s.params does not list them).
     explicit EpsilonConstraintHandler(const ConstraintSettings& s)
-        : EpsilonConstraintHandler(s, EpsilonOptions{s.param("theta"), s.param("cp"), s.param("tc")}) {}
+        : EpsilonConstraintHandler(s, EpsilonOptions{s.param_or("theta", EpsilonOptions{}.theta),
+                                                     s.param_or("cp", EpsilonOptions{}.cp),
+                                                     s.param_or("tc", EpsilonOptions{}.tc)}) {}
     EpsilonConstraintHandler(const ConstraintSettings& s, EpsilonOptions o) : ConstraintHandler(s), m_o(o) {
         const auto& specs = param_specs();
         const std::string who = "constraint handler 'epsilon'";
