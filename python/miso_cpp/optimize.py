@@ -12,8 +12,8 @@ import numpy as np
 from scipy.optimize import Bounds, OptimizeResult
 
 from . import _core, adapters, parallel, plugins
-from .handlers import ConstraintHandler, as_handler, constraint_handling_names
 from .constraints import constraint_set
+from .handlers import ConstraintHandler, as_handler, constraint_handling_names
 from .registry import DEFAULT_METHOD, RUN_DEFAULTS, iteration_limit
 
 __all__ = ["constraint_handling_names", "methods", "minimize", "method_names"]
