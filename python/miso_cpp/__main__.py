@@ -194,7 +194,7 @@ def _cmd_list() -> int:
     for m in miso_cpp.methods():
         print(f"  {m['name']:<8} {m['summary']}")
     print("constraint handlers (--constraint-handling NAME or NAME:PARAM=VALUE,...):")
-    for line in miso_cpp.constraint_handlers().format().splitlines()[:-1]:
+    for line in miso_cpp.constraint_handlers().format(miso_cpp.handlers.HandlerTable.WIDTH - 2).splitlines()[:-1]:
         print(f"  {line}")
     print("problem suites:")
     for name in suite_names():
