@@ -225,6 +225,15 @@ def _problems(df: Any, problems: Sequence[str] | None) -> list[str]:
     return keys
 
 
+def _ids_by_problem_and_algorithm(df: Any) -> dict[tuple[str, str], list[int]]:
+    """The run ids of ``df`` per (problem, algorithm), in ``df``'s order: one pass over the frame
+    rather than a boolean mask per panel and method."""
+    out: dict[tuple[str, str], list[int]] = {}
+    for key, rid in zip(zip(df["problem"], df["algorithm"]), df["id"]):
+        out.setdefault(key, []).append(int(rid))
+    return out
+
+
 def convergence(store: ResultStore, df: Any, problems: Sequence[str] | None = None,
                 algorithms: Sequence[str] | None = None, title: str = "Convergence") -> Any:
     """Median best-so-far (error) per iteration over the runs, with the inter-quartile band."""
@@ -236,6 +245,7 @@ def convergence(store: ResultStore, df: Any, problems: Sequence[str] | None = No
     algs = _order(sub["algorithm"])
     colors = _colors(algs)
     curves = store.curves(sub["id"])
+    ids_of = _ids_by_problem_and_algorithm(sub)
     fig, axes = _grid(len(keys))
     ylabels = []
     for ax, k in zip(axes, keys):
@@ -243,7 +253,7 @@ def convergence(store: ResultStore, df: Any, problems: Sequence[str] | None = No
         offset = pk["optimum"].iloc[0] if pk["optimum"].notna().all() else 0.0
         allv, bands, band_colors = [], [], []
         for i, a in enumerate(algs):
-            ids = pk.loc[pk["algorithm"] == a, "id"]
+            ids = ids_of.get((k, a), [])
             if len(ids) == 0:
                 continue
             length = min(len(curves[j][1]) for j in ids)
@@ -466,11 +476,13 @@ def boxplots(df: Any, problems: Sequence[str] | None = None, title: str = "Final
     algs_all = _order(df["algorithm"])
     colors = _colors(algs_all)
     per_panel = []
+    values: dict[tuple[str, str], list[float]] = {}
+    for key, v in zip(zip(df["problem"], df["algorithm"]), df[col].to_numpy(dtype=float)):
+        values.setdefault(key, []).append(v)
     for ax, k in zip(axes, keys):
-        pk = df[df["problem"] == k]
-        algs = [a for a in algs_all if a in set(pk["algorithm"])]
+        algs = [a for a in algs_all if (k, a) in values]
         per_panel.append(algs)
-        data = [pk.loc[pk["algorithm"] == a, col].to_numpy(dtype=float) for a in algs]
+        data = [np.asarray(values[(k, a)]) for a in algs]
         _boxes(ax, data, [colors[a] for a in algs])
         _log_if_decades(ax, np.concatenate(data) if data else np.array([]))
         ax.set_title(k, fontsize=10, y=1.0)
@@ -480,8 +492,10 @@ def boxplots(df: Any, problems: Sequence[str] | None = None, title: str = "Final
     rows, cols = axes[0].get_subplotspec().get_gridspec().get_geometry()
     same = all(algs == per_panel[0] for algs in per_panel)
     for i, (ax, algs) in enumerate(zip(axes, per_panel)):
-        named = not same or i + cols >= len(axes)
-        ax.set_xticks(range(1, len(algs) + 1), algs if named else [], rotation=60, fontsize=8)
+        if not same or i + cols >= len(axes):
+            ax.set_xticks(range(1, len(algs) + 1), algs, rotation=60, fontsize=8)
+        else:  # no tick objects at all: each costs two lines and two texts to make and draw
+            ax.set_xticks([])
     _label_outer(axes, "", label, share_x=False)
     fig.suptitle(title, fontsize=12)
     name_h = 0.09 * max((len(a) for a in algs_all), default=4) * 0.87 + 0.15
