@@ -17,12 +17,11 @@
 // schedule runs exactly T generations. docs/algorithms/jso.md lists every deviation.
 #pragma once
 
-#include "miso/algorithms/detail/shade_common.hpp"
-#include "miso/core/optimizer.hpp"
+#include "miso/algorithms/detail/shade_algorithm.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <vector>
+#include <string>
 
 namespace miso {
 
@@ -90,25 +89,12 @@ struct JSOParams {
     }
 };
 
-class JSO final : public Algorithm<JSO, JSOParams> {
+class JSO final : public detail::shade::ShadeAlgorithm<JSO, JSOParams> {
 public:
-    using Algorithm::Algorithm;
+    using ShadeAlgorithm::ShadeAlgorithm;
     std::string name() const override { return "jSO"; }
     std::string summary() const override {
         return "jSO (Brest, Maucec & Boskovic 2017, CEC 2017), faithful to the authors' C++ code";
-    }
-    Index min_pop_size() const override {
-        return m_p.init_pop == Params::InitPop::pop_size ? static_cast<Index>(m_p.N_min) : 2;
-    }
-    /// As LSHADE: N_init depends on D, so 0 under the reference size; N_min per generation.
-    Index initial_evals(Index n) const override { return m_p.init_pop == Params::InitPop::pop_size ? n : 0; }
-    Index evals_per_iteration(Index) const override { return static_cast<Index>(m_p.N_min); }
-    InitialPopulation initial_population(Index n, Index dim) const override {
-        if (m_p.init_pop == Params::InitPop::pop_size)
-            return {n, "N_init = pop_size " + std::to_string(n) + " under init_pop = pop_size"};
-        return {reference_size(m_p.r_Ninit, dim, static_cast<Index>(m_p.N_min)),
-                "N_init = round(r_Ninit * ln(D) * sqrt(D)) with r_Ninit = " + detail::fmt_double(m_p.r_Ninit) +
-                    ", D = " + std::to_string(dim)};
     }
 
     /// N_init = round(r ln(D) sqrt(D)) (at least N_min: it is 0 at D = 1).
@@ -117,120 +103,36 @@ public:
         return std::max<Index>(n_min, static_cast<Index>(std::round(r * std::log(d) * std::sqrt(d))));
     }
 
-    Index initial_size() const { return m_n_init; }
-    Index max_nfes() const { return m_max_nfes; }
-    Index archive_size() const { return m_archive.count; }
-    Index archive_capacity() const { return m_archive.capacity; }
-    Index p_num() const { return m_p_num; }
-    double p_rate() const { return m_p_rate; }
-    const detail::shade::Memory& memory() const { return m_mem; }
-
-protected:
-    void check_sizes(const Context& ctx) const override { plan(ctx); }
-
-    void initialize(Context& ctx) override {
-        const auto sizes = plan(ctx);
-        m_n_init = sizes.n_init;
-        m_max_nfes = sizes.max_nfes;
-        m_mem.reset(static_cast<Index>(m_p.memory_size), m_p.M_F_init, m_p.M_CR_init);
-        m_archive.reset(ctx.D, sizes.archive_capacity);
-        m_p_rate = m_p.p_max;
-        m_p_num = std::max<Index>(2, static_cast<Index>(std::round(static_cast<double>(m_n_init) * m_p_rate)));
-        detail::shade::initial_population(ctx.rng, ctx.lb, ctx.ub, ctx.init, m_n_init, m_X);
-        m_fit.assign(static_cast<std::size_t>(m_n_init), Fitness{});
-        ctx.ev.evaluate_batch(m_X, m_fit);
-    }
-
-    void iterate(Context& ctx) override {
-        namespace sh = detail::shade;
-        Rng& rng = ctx.rng;
-        const Index N = m_X.cols();
-        const Index H = static_cast<Index>(m_mem.MF.size());
-        // Every schedule of a generation reads nfes at its start, as the reference code does.
-        const double nfes = static_cast<double>(ctx.ev.nfev());
-        const double max_nfes = static_cast<double>(m_max_nfes);
-        sh::sort_indices(m_fit, m_sorted);
-        m_F.resize(static_cast<std::size_t>(N));
-        m_CR.resize(static_cast<std::size_t>(N));
-        m_U.resize(ctx.D, N);
-        for (Index i = 0; i < N; ++i) {
-            const Index r = rng.randint(H);
-            const bool fixed = r == H - 1;  // (J6): the last entry is read as 0.9, 0.9
-            const double mu_f = fixed ? 0.9 : m_mem.MF[static_cast<std::size_t>(r)];
-            const double mu_cr = fixed ? 0.9 : m_mem.MCR[static_cast<std::size_t>(r)];
-            double cr = 0.0;  // a negative (terminal or averaged-with-terminal) entry gives CR_i = 0
-            if (!(mu_cr < 0.0)) cr = std::min(1.0, std::max(0.0, rng.normal(mu_cr, 0.1)));  // Eq. (4)
-            if (nfes < 0.25 * max_nfes && cr < 0.7) cr = 0.7;  // (J2)
-            if (nfes < 0.5 * max_nfes && cr < 0.6) cr = 0.6;   // (J2)
-            double f = 0.0;
-            do {
-                f = sh::cauchy(rng, mu_f, 0.1);  // Eq. (5)
-            } while (f <= 0.0);
-            f = std::min(f, 1.0);
-            if (nfes < 0.6 * max_nfes && f > 0.7) f = 0.7;  // (J3)
-            Index pbest = 0;
-            do {
-                pbest = m_sorted[static_cast<std::size_t>(rng.randint(m_p_num))];
-            } while (nfes < 0.5 * max_nfes && pbest == i);  // (J4)
-            // (J1): F_w weights the pbest difference only.
-            const double fw = nfes < 0.2 * max_nfes ? 0.7 * f : (nfes < 0.4 * max_nfes ? 0.8 * f : 1.2 * f);
-            sh::current_to_pbest_bin(rng, m_X, m_archive, i, pbest, fw, f, cr, m_U.col(i), ctx.lb, ctx.ub,
-                                    m_p.bound_repair == Params::BoundRepair::random);
-            m_F[static_cast<std::size_t>(i)] = f;
-            m_CR[static_cast<std::size_t>(i)] = cr;
-        }
-        m_fitU.resize(static_cast<std::size_t>(N));
-        ctx.ev.evaluate_batch(m_U, m_fitU);
-
-        for (Index i = 0; i < N; ++i) {  // Eq. (3), as LSHADE
-            const Fitness fu = m_fitU[static_cast<std::size_t>(i)];
-            const Fitness fx = m_fit[static_cast<std::size_t>(i)];
-            if (fu < fx) {
-                const auto k = static_cast<std::size_t>(i);
-                m_mem.record(m_F[k], m_CR[k], sh::improvement(fx, fu));
-                m_archive.insert(m_X.col(i), rng);
-            } else if (fx < fu) {
-                continue;
-            }
-            m_X.col(i) = m_U.col(i);
-            m_fit[static_cast<std::size_t>(i)] = fu;
-        }
-        m_mem.update(true);  // Eqs. (6)-(9) and (J5)
-
-        const Index n_min = static_cast<Index>(m_p.N_min);
-        const Index done = ctx.ev.nfev();
-        const Index next = sh::next_size(N, m_n_init, n_min, done, m_max_nfes);  // Eq. (10)
-        if (next < N) {
-            sh::remove_worst(m_X, m_fit, N - next);
-            m_archive.shrink(static_cast<Index>(static_cast<double>(next) * m_p.r_arc));
-            const double frac = static_cast<double>(done) / max_nfes;
-            if (m_p.p_schedule == Params::PSchedule::code)
-                m_p_rate *= 1.0 - 0.5 * frac;  // the reference code: compounded at every reduction
-            else
-                m_p_rate = m_p.p_max - (m_p.p_max - m_p.p_min) * std::min(1.0, frac);  // (J7)
-            m_p_num = std::max<Index>(2, static_cast<Index>(std::round(static_cast<double>(next) * m_p_rate)));
-        }
-    }
-
 private:
-    detail::shade::Plan plan(const Context& ctx) const {
-        const auto n_min = static_cast<Index>(m_p.N_min);
-        const bool own = m_p.init_pop == Params::InitPop::pop_size;
-        return detail::shade::plan(name(), own ? "pop_size" : "r_Ninit",
-                                   own ? ctx.N : reference_size(m_p.r_Ninit, ctx.D, n_min), n_min, m_p.r_arc, ctx.D,
-                                   ctx.ev.options().max_evals, ctx.T);
-    }
+    friend class detail::shade::ShadeAlgorithm<JSO, JSOParams>;
+    static constexpr bool average_memory_with_old = true;  // (J5)
 
-    Index m_n_init = 0;
-    Index m_max_nfes = 0;
-    Index m_p_num = 2;
-    double m_p_rate = 0.25;
-    detail::shade::Memory m_mem;
-    detail::shade::Archive m_archive;
-    Mat m_U;
-    std::vector<Fitness> m_fitU;
-    std::vector<double> m_F, m_CR;
-    std::vector<Index> m_sorted;
+    Index reference_n_init(Index D) const { return reference_size(m_p.r_Ninit, D, static_cast<Index>(m_p.N_min)); }
+    std::string reference_n_init_text(Index D) const {
+        return "N_init = round(r_Ninit * ln(D) * sqrt(D)) with r_Ninit = " + detail::fmt_double(m_p.r_Ninit) +
+               ", D = " + std::to_string(D);
+    }
+    double initial_p_rate() const { return m_p.p_max; }
+    double next_p_rate(double p, double frac) const {
+        if (m_p.p_schedule == Params::PSchedule::code) return p * (1.0 - 0.5 * frac);  // compounded at every reduction
+        return m_p.p_max - (m_p.p_max - m_p.p_min) * std::min(1.0, frac);              // (J7)
+    }
+    /// (J6): the last entry is read as 0.9, 0.9.
+    void memory_means(const detail::shade::Memory& m, Index r, double& mu_f, double& mu_cr) const {
+        const bool fixed = r == static_cast<Index>(m.MF.size()) - 1;
+        mu_f = fixed ? 0.9 : m.MF[static_cast<std::size_t>(r)];
+        mu_cr = fixed ? 0.9 : m.MCR[static_cast<std::size_t>(r)];
+    }
+    void schedule(double nfes, double max_nfes, double& f, double& cr) const {
+        if (nfes < 0.25 * max_nfes && cr < 0.7) cr = 0.7;  // (J2)
+        if (nfes < 0.5 * max_nfes && cr < 0.6) cr = 0.6;   // (J2)
+        if (nfes < 0.6 * max_nfes && f > 0.7) f = 0.7;     // (J3)
+    }
+    bool pbest_may_be_self(double nfes, double max_nfes) const { return !(nfes < 0.5 * max_nfes); }  // (J4)
+    /// (J1): F_w weights the pbest difference only.
+    double weighted_f(double f, double nfes, double max_nfes) const {
+        return nfes < 0.2 * max_nfes ? 0.7 * f : (nfes < 0.4 * max_nfes ? 0.8 * f : 1.2 * f);
+    }
 };
 
 }  // namespace miso
