@@ -7,8 +7,8 @@ results come back in order. The values are those of ``fun`` itself, checked by t
 bit and a value that is not a real number is refused the same way.
 
 ``workers=n`` (an int > 1) is an upper bound: the pool has at most as many processes as the CPUs
-this process may run on (:func:`usable_cpus`), and never more than the points of the largest batch
-so far (it starts at the first batch and grows when a later batch is larger). More processes than
+this process may run on (:func:`~miso_cpp.workers.usable_cpus`), and never more than the points of the
+largest batch so far (it starts at the first batch and grows when a later batch is larger). More processes than
 CPUs or points cannot evaluate more points at once; for an objective that mostly waits (a
 simulation in another program, a network call) pass a map of your own, such as
 ``ThreadPoolExecutor(32).map``. The processes use the ``spawn`` start method (safe with threads
@@ -31,8 +31,6 @@ import multiprocessing
 import multiprocessing.connection as mp_connection
 import os
 import pickle
-import signal
-import subprocess
 import sys
 import traceback
 import types
@@ -42,38 +40,9 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from .workers import PidWatchdog, RemoteTraceback, exit_description, init_worker, usable_cpus, worker_count
 
 __all__ = ["batch_objective", "BatchObjective", "usable_cpus"]
-
-
-def usable_cpus() -> int:
-    """The CPUs this process may run on (its affinity mask where the OS has one)."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        return os.cpu_count() or 1
-
-
-def _worker_init(parent: int) -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    if sys.platform.startswith("linux"):
-        try:
-            import ctypes
-
-            libc = ctypes.CDLL(None, use_errno=True)
-            PR_SET_PDEATHSIG = 1
-            libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
-        except (OSError, AttributeError):  # no prctl: the pool's own cleanup still applies
-            pass
-    if os.getppid() != parent:  # the parent died before prctl took effect
-        os._exit(1)
-
-
-class _RemoteTraceback(Exception):
-    """The formatted traceback of an exception raised in a worker process (set as its __cause__)."""
-
-    def __str__(self) -> str:
-        return "\n" + str(self.args[0])
 
 
 #: The write end of the worker's crash pipe, kept open for faulthandler.
@@ -82,7 +51,7 @@ _crash_pipe: Any = None
 
 def _worker_main(conn: Any, parent: int, payload: bytes, crash_pipe: Any) -> None:
     global _crash_pipe
-    _worker_init(parent)
+    init_worker(parent)
     # A fatal signal (a crash in native code) writes the Python traceback into this pipe, for the parent.
     _crash_pipe = crash_pipe
     faulthandler.enable(crash_pipe.fileno())
@@ -113,37 +82,6 @@ def _worker_main(conn: Any, parent: int, payload: bytes, crash_pipe: Any) -> Non
                 conn.send(("err", i, RuntimeError(f"{type(exc).__name__}: {exc}"), tb))
 
 
-def _exit_description(code: int | None) -> str:
-    if code is None:
-        return "still running after its pipe closed"
-    if code < 0:
-        try:
-            return f"killed by signal {signal.Signals(-code).name}"
-        except ValueError:
-            return f"killed by signal {-code}"
-    return f"exit code {code}"
-
-
-#: The watchdog of a pool: a Python without site packages that reads "+pid" / "-pid" lines and kills
-#: the pids it still holds when its stdin closes without a "q" line, which is how it sees the parent
-#: die (kill -9 included). It starts in milliseconds, so it covers the workers' start-up, before
-#: their own parent-death signal is set.
-_WATCHDOG = """
-import os, signal, sys
-signal.signal(signal.SIGINT, signal.SIG_IGN)
-pids = set()
-for line in sys.stdin:
-    if line.startswith("q"):
-        sys.exit(0)
-    (pids.add if line.startswith("+") else pids.discard)(int(line[1:]))
-for pid in pids:
-    try:
-        os.kill(pid, getattr(signal, "SIGKILL", signal.SIGTERM))
-    except OSError:
-        pass
-"""
-
-
 class _ProcessPool:
     """n spawned processes, one pipe each; a point goes to whichever worker is free.
 
@@ -154,15 +92,7 @@ class _ProcessPool:
         self._payload = payload
         self._workers: list[tuple[Any, Any, Any]] = []  # (process, its pipe, the read end of its crash pipe)
         self._ready: set[Any] = set()  # the pipes of the workers that started the objective
-        self._watchdog: subprocess.Popen[str] | None = None
-
-    def _watch(self, line: str) -> None:
-        if self._watchdog is None:
-            self._watchdog = subprocess.Popen([sys.executable, "-I", "-S", "-c", _WATCHDOG], stdin=subprocess.PIPE,
-                                              text=True)
-        assert self._watchdog.stdin is not None
-        self._watchdog.stdin.write(line + "\n")
-        self._watchdog.stdin.flush()
+        self._watchdog = PidWatchdog()
 
     def ensure(self, n: int) -> None:
         """At least ``n`` processes (started now if fewer are running)."""
@@ -173,10 +103,9 @@ class _ProcessPool:
                 crash_read, crash_write = ctx.Pipe(duplex=False)
                 proc = ctx.Process(target=_worker_main, args=(child_end, os.getpid(), self._payload, crash_write),
                                    daemon=True)
-                if self._watchdog is None:
-                    self._watch("-0")  # the watchdog first, so that it watches every worker from its start
+                self._watchdog.start()
                 proc.start()
-                self._watch(f"+{proc.pid}")
+                self._watchdog.add(proc.pid)
                 child_end.close()
                 crash_write.close()
                 self._workers.append((proc, parent_end, crash_read))
@@ -206,7 +135,7 @@ class _ProcessPool:
                 del busy[conn]
                 if msg[0] == "err":
                     _, _, exc, tb = msg
-                    raise exc from _RemoteTraceback(tb)
+                    raise exc from RemoteTraceback(tb)
                 results[msg[1]] = msg[2]
                 idle.append(conn)
                 done += 1
@@ -216,7 +145,7 @@ class _ProcessPool:
         """What the parent knows of a worker that died without sending an error."""
         proc, _, crash_read = next(w for w in self._workers if w[1] is conn)
         proc.join(1)
-        how = _exit_description(proc.exitcode)
+        how = exit_description(proc.exitcode)
         if conn not in self._ready:
             return RuntimeError(
                 f"a worker process died while starting ({how}), before it could run the objective: a new Python "
@@ -249,14 +178,7 @@ class _ProcessPool:
             crash_read.close()
         self._workers = []
         self._ready = set()
-        watchdog, self._watchdog = self._watchdog, None
-        if watchdog is not None and watchdog.stdin is not None:
-            try:
-                watchdog.stdin.write("q\n")  # every worker is reaped: nothing for it to kill
-                watchdog.stdin.close()
-            except OSError:
-                pass
-            watchdog.wait()
+        self._watchdog.close()  # every worker is reaped: nothing for it to kill
 
 
 class BatchObjective:
@@ -296,14 +218,15 @@ def batch_objective(fun: Any, workers: Any, vectorized: bool, is_problem: bool) 
 
     Validates before anything starts: an int must be >= 1 or -1, a non-int must be callable, and a
     process pool needs a picklable ``fun`` that its processes can import. An int is capped at
-    :func:`usable_cpus` (and, batch by batch, at the points to evaluate; see the module docstring)."""
+    :func:`~miso_cpp.workers.usable_cpus` (and, batch by batch, at the points to evaluate; see the module
+    docstring)."""
     if isinstance(workers, bool):
         raise ValueError(f"workers must be an int or a map-like callable, got {workers!r}")
     if isinstance(workers, (int, np.integer)):
         n = int(workers)
         if n < 1 and n != -1:
             raise ValueError(f"workers must be >= 1, -1 (one per CPU) or a map-like callable, got {workers}")
-        n = usable_cpus() if n == -1 else min(n, usable_cpus())
+        n = worker_count(n)
         if n == 1 and int(workers) in (1, -1):
             return None
         mapper = None

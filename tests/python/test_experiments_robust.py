@@ -20,6 +20,7 @@ import miso_cpp  # noqa: E402
 from miso_cpp.__main__ import main  # noqa: E402
 from miso_cpp.experiments import ResultStore, make_grid, run_grid  # noqa: E402
 from miso_cpp.experiments import runner  # noqa: E402
+from miso_cpp import workers as worker_setup  # noqa: E402
 
 PACKAGE_PARENT = str(Path(miso_cpp.__file__).resolve().parents[1])
 LINUX = sys.platform.startswith("linux")
@@ -425,17 +426,17 @@ def test_worker_watchdog_ends_a_worker_whose_parent_died(tmp_path):
     is re-parented. A real child of a process that is then killed checks it."""
     code = (
         "import os, sys, time\n"
-        "from miso_cpp.experiments import runner\n"
+        "from miso_cpp import workers\n"
         "pid = os.fork()\n"
         "if pid == 0:\n"
         "    start = os.getppid()\n"
         f"    open({str(tmp_path / 'child.pid')!r}, 'w').write(str(os.getpid()))\n"
-        "    runner._watchdog(start, start, interval=0.05)\n"
+        "    workers.watch_parent(start, start, interval=0.05)\n"
         "    os._exit(0)\n"
         "time.sleep(60)\n"
     )
-    assert not runner._parent_gone(os.getppid(), os.getppid())
-    assert runner._parent_gone(os.getppid() + 1, os.getppid())
+    assert not worker_setup.parent_gone(os.getppid(), os.getppid())
+    assert worker_setup.parent_gone(os.getppid() + 1, os.getppid())
     if not LINUX:
         return
     proc = subprocess.Popen([sys.executable, "-c", code], env=_env())

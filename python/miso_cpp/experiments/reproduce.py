@@ -295,10 +295,10 @@ def _draw(jobs: list[tuple[str, str, Callable[[Any], Any]]], store: Any, out: Pa
     import multiprocessing
     import os
 
-    from ..parallel import _worker_init, usable_cpus
+    from ..workers import init_worker, worker_count
     from . import plots
 
-    n = min(workers or usable_cpus(), len(jobs))
+    n = worker_count(workers, len(jobs))
     path = getattr(store, "path", None)
     # Workers are forked so that they inherit the runs and the jobs (a spawned one would have to be sent
     # them, and import everything again); where fork is not available they are drawn here.
@@ -313,7 +313,7 @@ def _draw(jobs: list[tuple[str, str, Callable[[Any], Any]]], store: Any, out: Pa
     _JOBS[:] = jobs
     plots._plt()  # matplotlib imported once, here, and inherited by every worker
     ctx = multiprocessing.get_context("fork")
-    pool = ctx.Pool(n, initializer=_worker_init, initargs=(os.getpid(),))
+    pool = ctx.Pool(n, initializer=init_worker, initargs=(os.getpid(),))
     try:
         tasks = [(i, str(path), out, tuple(formats)) for i in range(len(jobs))]
         yield from pool.imap(_worker_draw, tasks)

@@ -19,7 +19,6 @@ and the run index), so every executor gives the same numbers.
 from __future__ import annotations
 
 import os
-import signal
 import sys
 import threading
 import time
@@ -33,82 +32,13 @@ from .grid import Task, make_problem, problem_info, validate_tasks
 from .suites import get_suite
 from .store import ResultStore
 from .. import plugins
+from ..workers import init_worker, stop_process_pool, worker_count
 
 __all__ = ["EXECUTORS", "GridSummary", "run_task", "run_grid"]
 
 EXECUTORS = ("auto", "thread", "process", "dask", "serial")
 
 _DIAGNOSTICS = ("mean_fitness", "diversity", "inertia", "exploration", "exploitation")
-
-
-def _worker_init(parent_pid: int, direct_child: bool = False) -> None:
-    """Initializer of the process executor's workers: a worker never outlives the grid's process.
-
-    On Linux the kernel kills the worker when its parent dies (prctl PR_SET_PDEATHSIG, which also
-    covers kill -9 of the parent). Everywhere, a daemon thread checks once a second that the
-    parent is still the one the worker started with, and ends the worker when it is not. Ctrl-C is
-    left to the parent, which stops the workers itself after storing what finished.
-    ``direct_child``: the workers are forked or spawned by ``parent_pid`` itself (not by a fork
-    server), so a different parent at start means that it already died.
-    """
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    start_parent = os.getppid()
-    if sys.platform.startswith("linux"):
-        try:
-            import ctypes
-
-            libc = ctypes.CDLL(None, use_errno=True)
-            PR_SET_PDEATHSIG = 1
-            libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
-        except (OSError, AttributeError):
-            pass  # the watchdog below still ends the worker
-    # The parent may have died before the line above ran.
-    if _parent_gone(start_parent, parent_pid) or (direct_child and start_parent != parent_pid):
-        os._exit(1)
-    threading.Thread(target=_watchdog, args=(start_parent, parent_pid), name="miso-parent-watchdog",
-                     daemon=True).start()
-
-
-def _parent_gone(start_parent: int, parent_pid: int) -> bool:
-    """True when this process was re-parented (its parent died) or the grid's process is gone."""
-    return os.getppid() != start_parent or not _alive(parent_pid)
-
-
-def _watchdog(start_parent: int, parent_pid: int, interval: float = 1.0) -> None:
-    while not _parent_gone(start_parent, parent_pid):
-        time.sleep(interval)
-    os._exit(1)
-
-
-def _alive(pid: int) -> bool:
-    if os.name != "posix":
-        return True  # os.kill(pid, 0) would terminate the process on Windows; getppid() still watches
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
-def _stop_processes(pool: ProcessPoolExecutor) -> None:
-    """End a process pool's workers now (running runs are abandoned) and reap them."""
-    terminate = getattr(pool, "terminate_workers", None)  # Python >= 3.14
-    procs = list(getattr(pool, "_processes", {}).values())
-    if terminate is not None:
-        terminate()
-    else:
-        for p in procs:
-            try:
-                p.terminate()
-            except Exception:  # noqa: BLE001 - already gone
-                pass
-    for p in procs:
-        p.join(timeout=5)
-        if p.is_alive():
-            p.kill()
-            p.join(timeout=5)
 
 
 def run_task(task: Task, minimize: Callable[..., Any] | None = None,
@@ -211,18 +141,6 @@ def run_task(task: Task, minimize: Callable[..., Any] | None = None,
 
 class GridSummary(dict):
     """Counts of a grid run: total, skipped (already stored), ran, stored."""
-
-
-def _worker_count(workers: int | None, runs: int, local: bool) -> int:
-    """Parallel runs: ``workers`` (default: one per usable CPU), never more than the runs to do nor,
-    on this machine, than its usable CPUs (each run is CPU-bound, so more would only add processes
-    or threads). A remote dask cluster is sized by its own workers instead."""
-    from ..parallel import usable_cpus
-
-    n = workers or usable_cpus()
-    if local:
-        n = min(n, usable_cpus())
-    return max(1, min(n, runs))
 
 
 def _progress_bar(total: int, initial: int, enabled: bool, stream: Any = None):
@@ -379,7 +297,7 @@ def run_grid(
             return summary
         if validate:
             validate_tasks(todo)
-        n_workers = _worker_count(workers, len(todo), local=not (executor == "dask" and scheduler))
+        n_workers = worker_count(workers, len(todo), local=not (executor == "dask" and scheduler))
         if executor == "auto":
             python_problem = any(not get_suite(problem_info(t.problem).suite).thread_safe for t in todo)
             executor = "process" if python_problem and n_workers > 1 else "thread"
@@ -459,7 +377,7 @@ def _run_pool(executor: str | Executor, n_workers: int, todo: Sequence[Task],
         import multiprocessing
 
         direct = multiprocessing.get_start_method() in ("fork", "spawn")
-        pool = ProcessPoolExecutor(max_workers=n_workers, initializer=_worker_init, initargs=(os.getpid(), direct))
+        pool = ProcessPoolExecutor(max_workers=n_workers, initializer=init_worker, initargs=(os.getpid(), direct))
     else:
         pool = executor  # type: ignore[assignment]
     processes = own and isinstance(pool, ProcessPoolExecutor)
@@ -513,7 +431,7 @@ def _run_pool(executor: str | Executor, n_workers: int, todo: Sequence[Task],
     finally:
         if own:
             if interrupted and processes:
-                _stop_processes(pool)  # type: ignore[arg-type]
+                stop_process_pool(pool)  # type: ignore[arg-type]
                 pool.shutdown(wait=True)
             elif interrupted:
                 pool.shutdown(wait=False, cancel_futures=True)
