@@ -134,7 +134,7 @@ TEST_CASE("ask/tell: misuse is a clear std::invalid_argument") {
     o.max_iter = 3;
     o.seed = 1;
     const Vec lo = Vec::Constant(3, -1.0), hi = Vec::Constant(3, 2.0);
-    AskTell at("GWO", lo, hi, o);
+    AskTell at(make_optimizer("GWO"), lo, hi, o);
     REQUIRE_FALSE(at.done());
     const Mat X = at.ask();
     CHECK(X.rows() == 3);
@@ -167,10 +167,10 @@ TEST_CASE("ask/tell: misuse is a clear std::invalid_argument") {
     // Bad options fail in the constructor, before any point is asked.
     RunOptions bad = o;
     bad.pop_size = 1;
-    CHECK_THROWS_AS(AskTell("GWO", lo, hi, bad), std::invalid_argument);
-    CHECK_THROWS_AS(AskTell("nope", lo, hi, o), std::invalid_argument);
-    CHECK_THROWS_AS(AskTell("GWO", lo, Vec::Constant(2, 1.0), o), std::invalid_argument);
-    AskTell constrained("GWO", lo, hi, o, 2);
+    CHECK_THROWS_AS(AskTell(make_optimizer("GWO"), lo, hi, bad), std::invalid_argument);
+    CHECK_THROWS_AS(AskTell(make_optimizer("nope"), lo, hi, o), std::invalid_argument);
+    CHECK_THROWS_AS(AskTell(make_optimizer("GWO"), lo, Vec::Constant(2, 1.0), o), std::invalid_argument);
+    AskTell constrained(make_optimizer("GWO"), lo, hi, o, 2);
     const Mat Z = constrained.ask();
     CHECK_THROWS_WITH_AS(constrained.tell(Z, Vec::Zero(Z.cols())), doctest::Contains("expected (2, 6)"),
                          std::invalid_argument);
@@ -183,7 +183,7 @@ TEST_CASE("ask/tell: stop, abandonment and exceptions of the algorithm") {
     o.seed = 3;
     const Vec lo = Vec::Constant(2, -1.0), hi = Vec::Constant(2, 1.0);
     SUBCASE("stop() keeps the best point told") {
-        AskTell at("MISO", lo, hi, o);
+        AskTell at(make_optimizer("MISO"), lo, hi, o);
         const Mat X = at.ask();
         Vec f = X.colwise().squaredNorm().transpose();
         at.tell(X, f);
@@ -201,7 +201,7 @@ TEST_CASE("ask/tell: stop, abandonment and exceptions of the algorithm") {
         const long before = thread_count();
         REQUIRE(before > 0);
         for (int i = 0; i < 20; ++i) {
-            AskTell at("SO", lo, hi, o);
+            AskTell at(make_optimizer("SO"), lo, hi, o);
             const Mat X = at.ask();
             at.tell(X, X.colwise().sum().transpose());
             CHECK(!at.done());
@@ -215,7 +215,7 @@ TEST_CASE("ask/tell: stop, abandonment and exceptions of the algorithm") {
             if (s.nit == 2) throw std::runtime_error("callback failed at 2");
             return false;
         };
-        AskTell at("WOA", lo, hi, oc);
+        AskTell at(make_optimizer("WOA"), lo, hi, oc);
         bool thrown = false;
         try {
             while (!at.done()) {

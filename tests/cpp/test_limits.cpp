@@ -276,7 +276,7 @@ TEST_CASE("limits: a box whose width overflows is refused early on every entry p
             CAPTURE(method);
             RunOptions o;
             o.max_iter = 5;
-            CHECK(refusal([&] { AskTell at(method, lo, hi, o); }) == m0);
+            CHECK(refusal([&] { AskTell at(make_optimizer(method), lo, hi, o); }) == m0);
             long calls = 0;
             const std::string m = refusal([&] {
                 miso::opt op(method, 3);

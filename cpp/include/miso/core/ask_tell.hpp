@@ -8,7 +8,6 @@
 // gives the same bits as Optimizer::run. See docs/ask-tell.md.
 #pragma once
 
-#include "miso/algorithms/all.hpp"
 #include "miso/core/optimizer.hpp"
 #include "miso/core/problem.hpp"
 #include "miso/core/result.hpp"
@@ -58,7 +57,7 @@ struct AskTellBest {
 
 /// Ask/tell interface to an Optimizer.
 ///
-///     miso::AskTell at("MISO", lower, upper, options);
+///     miso::AskTell at(miso::make_optimizer("MISO"), lower, upper, options);
 ///     while (!at.done()) {
 ///         const miso::Mat& X = at.ask();          // D x k, one column per point
 ///         miso::Vec f(X.cols());
@@ -87,8 +86,11 @@ public:
         m_thread = std::thread([this] { work(); });
         wait_for_worker();
     }
-    AskTell(const std::string& method, Vec lower, Vec upper, RunOptions options, Index n_ineq = 0)
-        : AskTell(make_optimizer(method), make_problem(std::move(lower), std::move(upper), n_ineq),
+    /// A box-constrained problem of dimension lower.size() with n_ineq inequality constraints.
+    /// The algorithm comes from the caller (by name: miso::make_optimizer of algorithms/all.hpp),
+    /// so the core does not depend on the registry.
+    AskTell(std::unique_ptr<Optimizer> algorithm, Vec lower, Vec upper, RunOptions options, Index n_ineq = 0)
+        : AskTell(std::move(algorithm), make_problem(std::move(lower), std::move(upper), n_ineq),
                   std::move(options)) {}
 
     AskTell(const AskTell&) = delete;
