@@ -125,8 +125,9 @@ TEST_CASE("opt: construction from an algorithm constant and from a name") {
     CHECK_THROWS(empty.get_dimension());
 }
 
-// The constants are API and the registry is the one list of names: constant i must stay entry i.
-TEST_CASE("opt: each algorithm constant names the registry entry of its index") {
+// The constants are API: each keeps its value and its method, wherever that method stands in the
+// registry (whose order is not API).
+TEST_CASE("opt: each algorithm constant names its intended registry entry") {
     const std::vector<std::pair<miso::algorithm, std::string>> expected = {
         {miso::GN_MISO, "MISO"}, {miso::GN_SO, "SO"},           {miso::GN_DSO, "DSO"},   {miso::GN_LSO, "LSO"},
         {miso::GN_BSO, "BSO"},   {miso::GN_GWO, "GWO"},         {miso::GN_SCA, "SCA"},   {miso::GN_WOA, "WOA"},
@@ -134,13 +135,15 @@ TEST_CASE("opt: each algorithm constant names the registry entry of its index") 
         {miso::GN_CPSOGSA, "CPSOGSA"}, {miso::GN_AO, "AO"},     {miso::GN_DBO, "DBO"},   {miso::GN_LSHADE, "LSHADE"},
         {miso::GN_JSO, "jSO"},   {miso::GN_CMAES, "CMAES"}};
     REQUIRE(expected.size() == static_cast<std::size_t>(miso::NUM_ALGORITHMS));
-    REQUIRE(miso::algorithms().size() >= expected.size());
     for (std::size_t i = 0; i < expected.size(); ++i) {
-        CHECK(static_cast<std::size_t>(expected[i].first) == i);
-        CHECK(miso::algorithms()[i].name == expected[i].second);
-        CHECK(std::string(miso::algorithm_registry_name(expected[i].first)) == expected[i].second);
-        CHECK(miso::opt(expected[i].first, 2).get_algorithm() == expected[i].first);
+        const auto a = expected[i].first;
+        CHECK(static_cast<std::size_t>(a) == i);  // the values are API too
+        CHECK(std::string(miso::algorithm_registry_name(a)) == expected[i].second);
+        const miso::opt o(a, 2);
+        CHECK(o.get_algorithm() == a);
+        CHECK(std::string(o.get_algorithm_name()).rfind(expected[i].second + ":", 0) == 0);
     }
+    CHECK_THROWS_AS(miso::algorithm_registry_name(static_cast<miso::algorithm>(-1)), std::invalid_argument);
 }
 
 TEST_CASE("opt: bounds as vectors and scalars; dimension mismatches and bad boxes") {

@@ -65,12 +65,22 @@ enum algorithm {
     NUM_ALGORITHMS
 };
 
-/// The registry name of an algorithm constant: constant i is entry i of algorithms() (the enum
-/// lists the registry's first NUM_ALGORITHMS entries in its order; test_nlopt_compat checks it).
+/// The registry name of each algorithm constant. The constants are API (their values stay as they
+/// are) and the registry's order is not: this map, not the position in algorithms(), ties them.
 inline const char* algorithm_registry_name(algorithm a) {
-    if (a < 0 || a >= NUM_ALGORITHMS || static_cast<std::size_t>(a) >= algorithms().size())
-        throw std::invalid_argument("wrong algorithm");
-    return algorithms()[static_cast<std::size_t>(a)].name.c_str();
+    struct Entry {
+        algorithm constant;
+        const char* name;
+    };
+    static constexpr Entry names[] = {
+        {GN_MISO, "MISO"}, {GN_SO, "SO"},     {GN_DSO, "DSO"},         {GN_LSO, "LSO"}, {GN_BSO, "BSO"},
+        {GN_GWO, "GWO"},   {GN_SCA, "SCA"},   {GN_WOA, "WOA"},         {GN_HHO, "HHO"}, {GN_MFO, "MFO"},
+        {GN_AVOA, "AVOA"}, {GN_CSA, "CSA"},   {GN_CPSOGSA, "CPSOGSA"}, {GN_AO, "AO"},   {GN_DBO, "DBO"},
+        {GN_LSHADE, "LSHADE"}, {GN_JSO, "jSO"}, {GN_CMAES, "CMAES"}};
+    static_assert(sizeof(names) / sizeof(names[0]) == NUM_ALGORITHMS, "one name per algorithm constant");
+    for (const auto& e : names)
+        if (e.constant == a) return e.name;
+    throw std::invalid_argument("wrong algorithm");
 }
 
 class opt {
