@@ -231,6 +231,22 @@ private:
         }
     }
 
+    // The steps of run_into, in order.
+    /// The iteration schedule and the Evaluator's options of a run (the polish's share set aside).
+    struct RunPlan {
+        EvaluatorOptions eo;
+        Index T = 0;             ///< iterations of the population phase (an estimate when open-ended)
+        Index init_cost = 0;     ///< initial_evals(N)
+        Index per_iter = 1;      ///< evals_per_iteration(N), at least 1
+        Index total_budget = 0;  ///< population phase + polish, with a polish
+        Index usable_evals = 0;  ///< Context::usable_evals
+    };
+    RunPlan plan_run(const Problem& problem, const RunOptions& o) const;
+    void population_phase(Context& ctx, const RunOptions& o, Result& r);
+    void polish_phase(Evaluator& ev, const RunOptions& o, Index total_budget, Result& r);
+    void record_stop(const detail::StopRun& s, bool in_iteration, const Evaluator& ev, const RunOptions& o,
+                     Result& r);
+    void finish_result(const Problem& problem, const Evaluator& ev, const RunOptions& o, Result& r);
 };
 
 namespace detail {
@@ -337,40 +353,134 @@ inline EvaluatorOptions evaluator_options(const Problem& problem, const RunOptio
 
 }  // namespace detail
 
-inline void Optimizer::run_into(const Problem& problem, const RunOptions& o, Result& r) {
-    detail::check_run_options(problem, o, *this);
-    check_params();
-
+inline Optimizer::RunPlan Optimizer::plan_run(const Problem& problem, const RunOptions& o) const {
+    RunPlan p;
     const Index N = o.pop_size;
-    const Index init_cost = initial_evals(N);
-    const Index per_iter = std::max<Index>(1, evals_per_iteration(N));
+    p.init_cost = initial_evals(N);
+    p.per_iter = std::max<Index>(1, evals_per_iteration(N));
     // With only a budget, T is the schedule's estimate of the iterations the budget buys; the
     // run goes on past it (t held at T) until the budget is spent, so the budget, not T, ends it.
     // At least 2: the algorithms whose iteration 1 is the sweep of the initial population (made in
     // initialize) would otherwise repeat that empty iteration for ever with t held at T = 1.
-    Index T = o.max_iter > 0 ? o.max_iter : std::max<Index>(2, (o.max_evals - init_cost + per_iter - 1) / per_iter);
+    p.T = o.max_iter > 0 ? o.max_iter : std::max<Index>(2, (o.max_evals - p.init_cost + p.per_iter - 1) / p.per_iter);
 
-    EvaluatorOptions eo = detail::evaluator_options(problem, o);
+    p.eo = detail::evaluator_options(problem, o);
 
-    Index total_budget = 0;
     if (o.polish) {
-        total_budget = o.max_evals > 0 ? o.max_evals : init_cost + T * per_iter;
-        const auto reserve = static_cast<Index>(static_cast<double>(total_budget) * o.polish_fraction);
-        const Index global_budget = std::max<Index>(init_cost, total_budget - reserve);
-        eo.max_evals = global_budget;
-        T = std::max<Index>(2, (global_budget - init_cost + per_iter - 1) / per_iter);
-        if (o.max_iter > 0) T = std::min(T, o.max_iter);
+        p.total_budget = o.max_evals > 0 ? o.max_evals : p.init_cost + p.T * p.per_iter;
+        const auto reserve = static_cast<Index>(static_cast<double>(p.total_budget) * o.polish_fraction);
+        const Index global_budget = std::max<Index>(p.init_cost, p.total_budget - reserve);
+        p.eo.max_evals = global_budget;
+        p.T = std::max<Index>(2, (global_budget - p.init_cost + p.per_iter - 1) / p.per_iter);
+        if (o.max_iter > 0) p.T = std::min(p.T, o.max_iter);
     }
 
-    Evaluator ev(problem, eo);
-    Rng rng(o.seed);
-    Context ctx{ev, rng, N, problem.dim(), T, 0, ev.lower(), ev.upper(), o.init};
-    ctx.open_ended = o.max_iter == 0;
-    {
-        const Index nominal = ctx.open_ended ? 0 : init_cost + T * per_iter;
-        const Index budget = eo.max_evals;
-        ctx.usable_evals = budget > 0 && nominal > 0 ? std::min(budget, nominal) : std::max(budget, nominal);
+    const Index nominal = o.max_iter == 0 ? 0 : p.init_cost + p.T * p.per_iter;
+    const Index budget = p.eo.max_evals;
+    p.usable_evals = budget > 0 && nominal > 0 ? std::min(budget, nominal) : std::max(budget, nominal);
+    return p;
+}
+
+/// initialize, then the iterations until T (or, open-ended, until the budget or another stop).
+inline void Optimizer::population_phase(Context& ctx, const RunOptions& o, Result& r) {
+    Evaluator& ev = ctx.ev;
+    const Index T = ctx.T;
+    bool in_iteration = false;
+    try {
+        initialize(ctx);
+        ev.end_iteration(0, T);
+        record(r.history, ev, o);
+        int idle = 0;  // consecutive iterations past T that evaluated nothing
+        for (Index t = 1;; ++t) {
+            if (t > T && !ctx.open_ended) break;
+            // A budget already spent (or another stop) ends the run here, without counting
+            // an iteration that could evaluate nothing.
+            ev.check_before();
+            ctx.t = std::min(t, T);
+            in_iteration = true;
+            r.nit = t;
+            const Index nfev_before = ev.nfev();
+            iterate(ctx);
+            in_iteration = false;
+            ev.end_iteration(t, T);
+            record(r.history, ev, o);
+            if (o.poll) o.poll();
+            if (o.callback) {
+                IterationState st{t, ev.nfev(), ev.best_f(), ev.best_x(), m_X, m_fit};
+                if (o.callback(st)) throw detail::StopRun{Status::forced_stop, "stopped by the callback"};
+            }
+            // An algorithm whose iterations stop evaluating would otherwise never spend the budget.
+            idle = (t >= T && ev.nfev() == nfev_before) ? idle + 1 : 0;
+            if (idle >= 2) {
+                r.message = name() + "'s iterations past the estimated schedule evaluate nothing; stopped after " +
+                            std::to_string(t) + " iterations with " + std::to_string(ev.remaining()) +
+                            " evaluations of the budget left";
+                break;
+            }
+        }
+    } catch (const detail::StopRun& s) {
+        record_stop(s, in_iteration, ev, o, r);
     }
+}
+
+/// The polish gets what the population phase left of the whole budget.
+inline void Optimizer::polish_phase(Evaluator& ev, const RunOptions& o, Index total_budget, Result& r) {
+    ev.set_max_evals(total_budget);
+    try {
+        r.status = (o.max_evals > 0 && total_budget - ev.nfev() <= 0) ? Status::maxeval_reached : Status::success;
+        detail::polish_best(ev, o.polish_method, o.poll, r);
+        if (r.status == Status::success && o.max_evals > 0 && ev.nfev() >= o.max_evals)
+            r.status = Status::maxeval_reached;
+    } catch (const detail::StopRun& s) {
+        record_stop(s, false, ev, o, r);
+    }
+    if (r.history.nfev.empty() || r.history.nfev.back() != ev.nfev()) {
+        r.history.nfev.push_back(ev.nfev());
+        r.history.best.push_back(ev.best_f());
+    }
+}
+
+inline void Optimizer::record_stop(const detail::StopRun& s, bool in_iteration, const Evaluator& ev,
+                                   const RunOptions& o, Result& r) {
+    r.status = s.status;
+    r.message = s.message;
+    if (r.history.nfev.empty()) {
+        // Stopped inside initialize(): the population is incomplete, so only the best so far.
+        r.history.nfev.push_back(ev.nfev());
+        r.history.best.push_back(ev.best_f());
+    } else if (in_iteration && r.history.nfev.back() != ev.nfev()) {
+        record(r.history, ev, o);
+    }
+}
+
+/// The best point, counts and time into r, however the run ended.
+inline void Optimizer::finish_result(const Problem& problem, const Evaluator& ev, const RunOptions& o, Result& r) {
+    if (ev.has_best()) {
+        r.x = ev.best_x();
+        // Integer variables are rounded inside the problem; report the point it evaluated.
+        for (Index i : problem.integer_variables())
+            if (i >= 0 && i < r.x.size()) r.x[i] = std::round(r.x[i]);
+        r.f = ev.best_f();
+        r.violation = ev.best_violation();
+        r.feasible = ev.best_feasible();
+    }
+    r.nfev = ev.nfev();
+    r.elapsed = ev.elapsed();
+    r.worker_cpu_time = end_worker_threads();
+    if (o.record_diagnostics)
+        exploration_exploitation(r.history.diversity, r.history.exploration, r.history.exploitation);
+}
+
+inline void Optimizer::run_into(const Problem& problem, const RunOptions& o, Result& r) {
+    detail::check_run_options(problem, o, *this);
+    check_params();
+    const RunPlan plan = plan_run(problem, o);
+
+    Evaluator ev(problem, plan.eo);
+    Rng rng(o.seed);
+    Context ctx{ev, rng, o.pop_size, problem.dim(), plan.T, 0, ev.lower(), ev.upper(), o.init};
+    ctx.open_ended = o.max_iter == 0;
+    ctx.usable_evals = plan.usable_evals;
     if (o.poll) ctx.poll = &o.poll;
     check_sizes(ctx);
 
@@ -380,94 +490,16 @@ inline void Optimizer::run_into(const Problem& problem, const RunOptions& o, Res
     r.status = Status::success;
     r.message = "maximum number of iterations reached";
 
-    auto finish = [&]() {
-        if (ev.has_best()) {
-            r.x = ev.best_x();
-            // Integer variables are rounded inside the problem; report the point it evaluated.
-            for (Index i : problem.integer_variables())
-                if (i >= 0 && i < r.x.size()) r.x[i] = std::round(r.x[i]);
-            r.f = ev.best_f();
-            r.violation = ev.best_violation();
-            r.feasible = ev.best_feasible();
-        }
-        r.nfev = ev.nfev();
-        r.elapsed = ev.elapsed();
-        r.worker_cpu_time = end_worker_threads();
-        if (o.record_diagnostics)
-            exploration_exploitation(r.history.diversity, r.history.exploration, r.history.exploitation);
-    };
-
-    bool in_iteration = false;
-    auto stopped = [&](const detail::StopRun& s) {
-        r.status = s.status;
-        r.message = s.message;
-        if (r.history.nfev.empty()) {
-            // Stopped inside initialize(): the population is incomplete, so only the best so far.
-            r.history.nfev.push_back(ev.nfev());
-            r.history.best.push_back(ev.best_f());
-        } else if (in_iteration && r.history.nfev.back() != ev.nfev()) {
-            record(r.history, ev, o);
-        }
-        in_iteration = false;
-    };
     try {
-        try {
-            initialize(ctx);
-            ev.end_iteration(0, T);
-            record(r.history, ev, o);
-            int idle = 0;  // consecutive iterations past T that evaluated nothing
-            for (Index t = 1;; ++t) {
-                if (t > T && !ctx.open_ended) break;
-                // A budget already spent (or another stop) ends the run here, without counting
-                // an iteration that could evaluate nothing.
-                ev.check_before();
-                ctx.t = std::min(t, T);
-                in_iteration = true;
-                r.nit = t;
-                const Index nfev_before = ev.nfev();
-                iterate(ctx);
-                in_iteration = false;
-                ev.end_iteration(t, T);
-                record(r.history, ev, o);
-                if (o.poll) o.poll();
-                if (o.callback) {
-                    IterationState st{t, ev.nfev(), ev.best_f(), ev.best_x(), m_X, m_fit};
-                    if (o.callback(st)) throw detail::StopRun{Status::forced_stop, "stopped by the callback"};
-                }
-                // An algorithm whose iterations stop evaluating would otherwise never spend the budget.
-                idle = (t >= T && ev.nfev() == nfev_before) ? idle + 1 : 0;
-                if (idle >= 2) {
-                    r.message = name() + "'s iterations past the estimated schedule evaluate nothing; stopped after " +
-                                std::to_string(t) + " iterations with " + std::to_string(ev.remaining()) +
-                                " evaluations of the budget left";
-                    break;
-                }
-            }
-        } catch (const detail::StopRun& s) {
-            stopped(s);
-        }
-        // The polish gets what the population phase left of the whole budget.
+        population_phase(ctx, o, r);
         ev.end_iterations();
-        if (o.polish && (r.status == Status::success || r.status == Status::maxeval_reached)) {
-            ev.set_max_evals(total_budget);
-            try {
-                r.status = (o.max_evals > 0 && total_budget - ev.nfev() <= 0) ? Status::maxeval_reached : Status::success;
-                detail::polish_best(ev, o.polish_method, o.poll, r);
-                if (r.status == Status::success && o.max_evals > 0 && ev.nfev() >= o.max_evals)
-                    r.status = Status::maxeval_reached;
-            } catch (const detail::StopRun& s) {
-                stopped(s);
-            }
-            if (r.history.nfev.empty() || r.history.nfev.back() != ev.nfev()) {
-                r.history.nfev.push_back(ev.nfev());
-                r.history.best.push_back(ev.best_f());
-            }
-        }
+        if (o.polish && (r.status == Status::success || r.status == Status::maxeval_reached))
+            polish_phase(ev, o, plan.total_budget, r);
     } catch (...) {
-        finish();
+        finish_result(problem, ev, o, r);
         throw;
     }
-    finish();
+    finish_result(problem, ev, o, r);
     // A run whose best objective value is NaN or +inf found nothing: whatever stopped it, it
     // is not a success (docs/architecture.md, "Results that are not a success"). Stops that
     // are already failures (a forced stop, a failed polish) keep their own status.
