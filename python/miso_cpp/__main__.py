@@ -23,6 +23,8 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+import miso_cpp
+
 from .experiments.grid import BASE_SEED, PAPER_BUDGET
 from .experiments.plots import FORMATS as _PLOT_FORMATS
 from .experiments.reproduce import FIGURE_KINDS as _FIGURE_KINDS
@@ -166,16 +168,12 @@ def _executor_args(p: argparse.ArgumentParser) -> None:
 
 
 def _algorithms(text: str) -> list[str]:
-    import miso_cpp
-
     if text.strip().lower() == "all":  # the built-in methods; plugins run when named
         return list(miso_cpp.registry.BUILTIN_METHODS)
     return _csv(text)
 
 
 def _cmd_list() -> int:
-    import miso_cpp
-
     from .experiments.suites import get_suite, suite_names
 
     print("algorithms:")

@@ -13,7 +13,7 @@ from scipy.optimize import Bounds, OptimizeResult
 
 from . import _core, adapters, parallel, plugins
 from .constraints import constraint_set
-from .registry import DEFAULT_METHOD, RUN_DEFAULTS, iteration_limit
+from .registry import DEFAULT_METHOD, RUN_DEFAULTS, find_name, iteration_limit, unknown_name
 
 __all__ = ["constraint_handling_names", "methods", "minimize", "method_names"]
 
@@ -214,11 +214,10 @@ def _canonical_method(method: str) -> str:
     if not isinstance(method, str):
         raise ValueError(f"method must be a string, got {method!r}")
     names = method_names()
-    for n in names:
-        if n.lower() == method.lower():
-            return n
-    failed = "".join(f" ({e})" for e in plugins.entry_point_errors())
-    raise ValueError(f"unknown method {method!r}; available: {', '.join(names)}{failed}")
+    found = find_name(method, names)
+    if found is not None:
+        return found
+    raise unknown_name("method", method, names, "".join(f" ({e})" for e in plugins.entry_point_errors()))
 
 
 def _bounds_arrays(bounds: Any) -> tuple[np.ndarray, np.ndarray]:

@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from .registry import find_name
 
 __all__ = [
     "ENTRY_POINT_GROUP",
@@ -244,11 +245,11 @@ def _register(name: str, factory: Callable[..., Any], params: Mapping[str, Any],
               module: str) -> None:
     parsed = tuple(_parse_param(name, k, v) for k, v in params.items())
     with _lock:
-        for builtin in _builtin_names():
-            if builtin.lower() == name.lower():
-                raise ValueError(f"method name {name!r} is taken by the built-in method {builtin}; choose another "
-                                 "(e.g. prefixed with your package's name, 'mypkg:...')")
-        old = next((p for p in _plugins.values() if p.name.lower() == name.lower()), None)
+        builtin = find_name(name, _builtin_names())
+        if builtin is not None:
+            raise ValueError(f"method name {name!r} is taken by the built-in method {builtin}; choose another "
+                             "(e.g. prefixed with your package's name, 'mypkg:...')")
+        old = _plugin(name)
         if old is not None:
             if _describe(old.factory) != _describe(factory):
                 raise ValueError(f"method name {name!r} is already registered by {old.module} "
@@ -260,6 +261,12 @@ def _register(name: str, factory: Callable[..., Any], params: Mapping[str, Any],
                                 lambda lo, hi, seed, budget, values: _start(plugin, lo, hi, seed, budget, values),
                                 ["plugin", *tags])
         _plugins[name] = plugin
+
+
+def _plugin(name: Any) -> _Plugin | None:
+    """The plugin ``name`` spells (case-insensitive), or None; the caller holds ``_lock``."""
+    found = find_name(name, _plugins)
+    return None if found is None else _plugins[found]
 
 
 def _unregister(name: str) -> None:
@@ -276,7 +283,7 @@ def unregister_method(name: str) -> None:
         The plugin method's name (case-insensitive); any other name is a ValueError.
     """
     with _lock:
-        p = next((p for p in _plugins.values() if isinstance(name, str) and p.name.lower() == name.lower()), None)
+        p = _plugin(name)
         if p is None:
             raise ValueError(f"no plugin method {name!r}; plugin methods: {', '.join(_plugins) or '(none)'}")
         _unregister(p.name)
@@ -290,7 +297,7 @@ def plugin_names() -> list[str]:
 
 def is_plugin(name: str) -> bool:
     with _lock:
-        return isinstance(name, str) and any(p.lower() == name.lower() for p in _plugins)
+        return find_name(name, _plugins) is not None
 
 
 def _with_note(exc: BaseException, note: str) -> BaseException:

@@ -6,6 +6,8 @@ written once, in C++; likewise the run defaults come from ``RunOptions{}`` (``co
 
 from __future__ import annotations
 
+import difflib
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 from . import _core
@@ -22,14 +24,33 @@ __all__ = [
     "REFERENCE",
     "RUN_DEFAULTS",
     "SOTA_ALGORITHMS",
+    "find_name",
     "iteration_limit",
     "tagged",
+    "unknown_name",
 ]
 
 _METHODS: list[dict[str, Any]] = _core.methods()
 
 #: The run options' defaults (N, T, penalty, polish fraction, ...), as C++ has them.
 RUN_DEFAULTS: dict[str, Any] = dict(_core.run_defaults())
+
+
+def find_name(name: Any, names: Iterable[str]) -> str | None:
+    """The entry of ``names`` that ``name`` spells, up to case (method names are case-insensitive
+    everywhere, as in C++), or None."""
+    if not isinstance(name, str):
+        return None
+    key = name.lower()
+    return next((n for n in names if n.lower() == key), None)
+
+
+def unknown_name(kind: str, name: Any, names: Sequence[str], note: str = "") -> ValueError:
+    """The error for a name :func:`find_name` did not find: the known names, and the closest ones."""
+    by_key = {n.lower(): n for n in names}
+    close = difflib.get_close_matches(str(name).lower(), list(by_key), n=3) if isinstance(name, str) else []
+    hint = f"; did you mean {' or '.join(repr(by_key[c]) for c in close)}?" if close else ""
+    return ValueError(f"unknown {kind} {name!r}; available: {', '.join(names)}{note}{hint}")
 
 
 def iteration_limit(max_iter: int | None, max_evals: int | None) -> int:

@@ -24,8 +24,11 @@ from typing import Any
 
 import numpy as np
 
+import miso_cpp
+
 from .suites import ENGINEERING_ORDER, MAX_DIM, ProblemInfo, expand_spec, get_suite, key_info
-from ..registry import RUN_DEFAULTS, iteration_limit
+from ..optimize import constraint_handling_names, method_names, methods
+from ..registry import RUN_DEFAULTS, find_name, iteration_limit, unknown_name
 
 __all__ = [
     "PAPER_BUDGET",
@@ -100,12 +103,6 @@ def make_problem(key: str) -> tuple[Any, dict[str, Any]]:
     return get_suite(info.suite).build(info)
 
 
-def _miso():
-    import miso_cpp
-
-    return miso_cpp
-
-
 def _stable_id(text: str) -> int:
     """A process- and version-independent integer for a name (CRC-32; Python's hash() is salted)."""
     return zlib.crc32(text.encode("utf-8"))
@@ -152,9 +149,7 @@ def resolved_params(algorithm: str, params: dict[str, Any] | None) -> dict[str, 
     """
     if params is not None and not isinstance(params, dict):
         raise ValueError(f"algorithm parameters must be a dict, got {params!r}")
-    from miso_cpp import methods
-
-    spec = next((m for m in methods() if m["name"].lower() == algorithm.lower()), None)
+    spec = _find_spec(algorithm)
     out = {q["name"]: q["default"] for q in (spec["params"] if spec else [])}
     out.update(params or {})
     return out
@@ -169,12 +164,16 @@ _RUN_OPTIONS = {
 }
 
 
-def _method_spec(algorithm: str) -> dict[str, Any]:
-    from miso_cpp import method_names, methods
+def _find_spec(algorithm: Any) -> dict[str, Any] | None:
+    table = methods()
+    name = find_name(algorithm, [m["name"] for m in table])
+    return next((m for m in table if m["name"] == name), None)
 
-    spec = next((m for m in methods() if m["name"].lower() == str(algorithm).lower()), None)
+
+def _method_spec(algorithm: str) -> dict[str, Any]:
+    spec = _find_spec(algorithm)
     if spec is None:
-        raise ValueError(f"unknown algorithm {algorithm!r}; available: {', '.join(method_names())}")
+        raise unknown_name("algorithm", algorithm, method_names())
     return spec
 
 
@@ -249,7 +248,6 @@ def validate_tasks(tasks: Sequence["Task"]) -> None:
             except ValueError as exc:
                 raise ValueError(f"problem {t.problem!r}: {exc}") from None
     probed: set[tuple[Any, ...]] = set()
-    m = _miso()
     for t in tasks:
         # A small evaluation budget is probed as it is (a method may refuse one smaller than its
         # initialisation needs); otherwise one iteration.
@@ -263,8 +261,8 @@ def validate_tasks(tasks: Sequence["Task"]) -> None:
         validate_params(t.algorithm, json.loads(t.params))
         problem, extra = problems[t.problem]
         try:
-            m.minimize(problem, method=t.algorithm, pop_size=t.pop_size, seed=0, **budget,
-                       options=json.loads(t.params), constraint_handling=t.constraint_handling, **extra)
+            miso_cpp.minimize(problem, method=t.algorithm, pop_size=t.pop_size, seed=0, **budget,
+                              options=json.loads(t.params), constraint_handling=t.constraint_handling, **extra)
         except (ValueError, TypeError, OverflowError) as exc:
             raise ValueError(f"{t.algorithm} with parameters {t.params} on {t.problem}: {exc}") from None
 
@@ -383,16 +381,14 @@ def make_grid(
     -------
     list of Task
     """
-    from miso_cpp import method_names
-
     known = method_names()
     algs: list[str] = []
     for a in algorithms:
-        match = [n for n in known if n.lower() == str(a).lower()]
-        if not match:
-            raise ValueError(f"unknown algorithm {a!r}; available: {', '.join(known)}")
-        if match[0] not in algs:
-            algs.append(match[0])
+        match = find_name(str(a), known)
+        if match is None:
+            raise unknown_name("algorithm", a, known)
+        if match not in algs:
+            algs.append(match)
     if not algs:
         raise ValueError("no algorithms given")
     for label, value, low, high in (("runs", runs, 1, MAX_RUNS), ("pop_size", pop_size, 2, MAX_POP_SIZE),
@@ -407,8 +403,6 @@ def make_grid(
     max_iter = iteration_limit(max_iter, max_evals)
     if not max_iter and not max_evals:
         raise ValueError("no budget: max_iter=0 (no iteration limit) needs max_evals")
-    from miso_cpp.optimize import constraint_handling_names
-
     handlers = tuple(constraint_handling_names())
     if constraint_handling not in handlers:
         raise ValueError(f"constraint_handling must be one of {handlers}, got {constraint_handling!r}")
@@ -427,11 +421,11 @@ def make_grid(
                 indices.append(int(r))
     params = params or {}
     for name in params:
-        if not any(name.lower() == a.lower() for a in algs):
+        if find_name(name, algs) is None:
             raise ValueError(f"parameters given for {name!r}, which is not in the grid's algorithms {algs}")
     keys = expand_problems(problems)
     run_params = {
-        a: canonical_params(resolved_params(a, next((v for k, v in params.items() if k.lower() == a.lower()), None)))
+        a: canonical_params(resolved_params(a, next((v for k, v in params.items() if find_name(k, [a])), None)))
         for a in algs
     }
     tasks = []

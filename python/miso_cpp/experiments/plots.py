@@ -28,6 +28,8 @@ from typing import Any
 
 import numpy as np
 
+import miso_cpp
+
 from ..registry import BASELINE, REFERENCE, RUN_DEFAULTS
 from .grid import problem_info
 from .store import ResultStore
@@ -718,8 +720,6 @@ def qualitative(problems: Sequence[Any], algorithm: str = REFERENCE, *, pop_size
                 seed: int = 0, labels: Sequence[str] | None = None) -> Any:
     """Fig 4: per 2-D problem, its landscape, the search history, the mean fitness, the trajectory
     of the first individual's first coordinate and the convergence curve (one run, recorded)."""
-    import miso_cpp
-
     plt = _plt()
     if not problems:
         raise ValueError("qualitative() needs at least one 2-D problem")

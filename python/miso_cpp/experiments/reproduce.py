@@ -16,6 +16,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+import miso_cpp
+
 from .. import registry
 from .grid import BASE_SEED, PAPER_BUDGET, Task, make_grid
 
@@ -63,8 +65,6 @@ class Plan:
 def _available() -> dict[str, Any]:
     """The algorithms of this build, and per suite whether it is available (the engineering
     suite: the names of its problems)."""
-    import miso_cpp
-
     from .suites import EngineeringSuite, available
 
     avail: dict[str, Any] = {"methods": list(miso_cpp.method_names())}
@@ -328,8 +328,6 @@ def _draw(jobs: list[tuple[str, str, Callable[[Any], Any]]], store: Any, out: Pa
 
 def qualitative_figure(algorithm: str = registry.REFERENCE, max_iter: int = 200, seed: int = 0) -> Any:
     """Fig 4 on 2-D versions of unimodal and multimodal functions of CEC2022."""
-    import miso_cpp
-
     from . import plots
 
     probs, labels = [], []

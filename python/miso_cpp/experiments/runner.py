@@ -18,6 +18,7 @@ and the run index), so every executor gives the same numbers.
 
 from __future__ import annotations
 
+import json
 import os
 import sys
 import threading
@@ -28,10 +29,13 @@ from typing import Any
 
 import numpy as np
 
+import miso_cpp
+
 from .grid import Task, make_problem, problem_info, validate_tasks
 from .suites import get_suite
 from .store import ResultStore
-from .. import plugins
+from .. import plugins as plugin_registry
+from ..optimize import _initial_points
 from ..workers import init_worker, stop_process_pool, worker_count
 
 __all__ = ["EXECUTORS", "GridSummary", "run_task", "run_grid"]
@@ -60,12 +64,6 @@ def run_task(task: Task, minimize: Callable[..., Any] | None = None,
     -------
     dict
     """
-    import json
-
-    import miso_cpp
-    from miso_cpp import plugins as plugin_registry
-    from miso_cpp.optimize import _initial_points
-
     plugin_registry.ensure(plugins)
 
     problem, extra = make_problem(task.problem)
@@ -381,9 +379,7 @@ def _run_pool(executor: str | Executor, n_workers: int, todo: Sequence[Task],
     else:
         pool = executor  # type: ignore[assignment]
     processes = own and isinstance(pool, ProcessPoolExecutor)
-    from miso_cpp.plugins import portable
-
-    registrations = portable() if not isinstance(pool, (_InlineExecutor, ThreadPoolExecutor)) else ()
+    registrations = plugin_registry.portable() if not isinstance(pool, (_InlineExecutor, ThreadPoolExecutor)) else ()
     pending: set[Any] = set()
     interrupted = False
     try:
@@ -398,7 +394,7 @@ def _run_pool(executor: str | Executor, n_workers: int, todo: Sequence[Task],
                 if t is None:
                     exhausted = True
                     break
-                threaded = isinstance(pool, ThreadPoolExecutor) and plugins.is_plugin(t.algorithm)
+                threaded = isinstance(pool, ThreadPoolExecutor) and plugin_registry.is_plugin(t.algorithm)
                 pending.add(pool.submit(_run_plugin_alone if threaded else run_task, t, None, registrations))
             if not pending:
                 break

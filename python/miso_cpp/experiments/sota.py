@@ -27,6 +27,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import miso_cpp
+
 from .. import registry
 from .grid import BASE_SEED
 from .reproduce import Plan
@@ -47,8 +49,6 @@ EQUAL_EVALS = registry.RUN_DEFAULTS["pop_size"] * (registry.RUN_DEFAULTS["max_it
 def sota_algorithms() -> list[str]:
     """The methods compared: :data:`PAPER_BEST`, :data:`SOTA_ALGORITHMS` and the registry's NLopt methods
     (those of them this build has)."""
-    import miso_cpp
-
     names = miso_cpp.method_names()
     wanted = list(PAPER_BEST) + list(SOTA_ALGORITHMS) + [n for n in names if n.startswith("nlopt:")]
     return [a for a in dict.fromkeys(wanted) if a in names]

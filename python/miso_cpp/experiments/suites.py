@@ -26,6 +26,10 @@ import importlib
 from collections.abc import Sequence
 from typing import Any
 
+import miso_cpp
+
+from ..problems import classic_names
+
 __all__ = [
     "ENGINEERING_ORDER",
     "MAX_DIM",
@@ -200,12 +204,6 @@ def int_list(text: str, what: str, spec: str) -> list[int]:
     return out
 
 
-def _miso() -> Any:
-    import miso_cpp
-
-    return miso_cpp
-
-
 # -- the built-in suites -----------------------------------------------------------------------
 class CECSuite(Suite):
     """``cecYYYY:FUNCS:DIMS``: functions and dimensions as lists or ranges; ``all`` = every function
@@ -219,7 +217,7 @@ class CECSuite(Suite):
     def expand(self, spec: str, args: list[str]) -> list[str]:
         if len(args) != 2:
             raise ValueError(f"CEC spec must be '{self.name}:FUNCS:DIMS' (e.g. {self.name}:F1-F12:10), got {spec!r}")
-        avail = [tuple(p) for p in _miso().cec_available(self.name)]
+        avail = [tuple(p) for p in miso_cpp.cec_available(self.name)]
         keys = []
         for d in int_list(args[1], "dimension", spec):
             if args[0].lower() == "all":
@@ -241,13 +239,13 @@ class CECSuite(Suite):
         return ProblemInfo(key, self.name, parts[1], int(parts[2]))
 
     def build(self, info: ProblemInfo) -> tuple[Any, dict[str, Any]]:
-        return getattr(_miso(), self.name)(int(info.func[1:]), info.dim), {}
+        return getattr(miso_cpp, self.name)(int(info.func[1:]), info.dim), {}
 
     def order(self, info: ProblemInfo) -> int:
         return int(info.func[1:])
 
     def describe(self) -> str:
-        dims = sorted({d for _, d in _miso().cec_available(self.name)})
+        dims = sorted({d for _, d in miso_cpp.cec_available(self.name)})
         return f"{self.usage}   e.g. {self.name}:all:{dims[-1] if dims else 10}  (dims {dims})"
 
 
@@ -262,7 +260,7 @@ class EngineeringSuite(Suite):
 
     @staticmethod
     def names() -> list[str]:
-        known = list(_miso().engineering_problems())
+        known = list(miso_cpp.engineering_problems())
         return [n for n in ENGINEERING_ORDER if n in known] + [n for n in known if n not in ENGINEERING_ORDER]
 
     def expand(self, spec: str, args: list[str]) -> list[str]:
@@ -284,7 +282,7 @@ class EngineeringSuite(Suite):
         return ProblemInfo(key, self.name, parts[1], None)
 
     def build(self, info: ProblemInfo) -> tuple[Any, dict[str, Any]]:
-        return _miso().engineering(info.func), {}
+        return miso_cpp.engineering(info.func), {}
 
     def order(self, info: ProblemInfo) -> int:
         return ENGINEERING_ORDER.index(info.func) if info.func in ENGINEERING_ORDER else 0
@@ -300,8 +298,6 @@ class ClassicSuite(Suite):
     usage = "classic:NAMES:DIMS"
 
     def expand(self, spec: str, args: list[str]) -> list[str]:
-        from miso_cpp.problems import classic_names
-
         if len(args) != 2:
             raise ValueError(f"classic spec must be 'classic:NAME[,NAME...]:DIMS', got {spec!r}")
         known = classic_names()
@@ -323,11 +319,9 @@ class ClassicSuite(Suite):
         return ProblemInfo(key, self.name, parts[1], int(parts[2]))
 
     def build(self, info: ProblemInfo) -> tuple[Any, dict[str, Any]]:
-        return _miso().classic(info.func, info.dim), {}
+        return miso_cpp.classic(info.func, info.dim), {}
 
     def describe(self) -> str:
-        from miso_cpp.problems import classic_names
-
         return f"{self.usage}   ({', '.join(classic_names())})"
 
 

@@ -16,6 +16,8 @@ import sys
 from pathlib import Path
 from typing import Any, List, Optional, Sequence
 
+import miso_cpp
+
 from ..experiments.grid import BASE_SEED, PAPER_BUDGET
 from ..experiments.reproduce import QUICK_RUNS
 from ..experiments.runner import EXECUTORS
@@ -156,8 +158,6 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         if args.methods:
             methods = [m.strip() for m in args.methods.split(",") if m.strip()]
         elif args.quick:
-            import miso_cpp
-
             methods = [m for m in PAPER_ALGORITHMS if m in miso_cpp.method_names()]
         progress = None if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
         on_run = None

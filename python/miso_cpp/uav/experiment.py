@@ -30,6 +30,8 @@ from typing import Any, Callable, Dict, List, Optional, Sequence
 import numpy as np
 from scipy.optimize import OptimizeResult
 
+import miso_cpp
+
 from ..experiments import stats
 from ..experiments.grid import BASE_SEED, PAPER_BUDGET, Task, make_grid, make_problem, run_seed
 from ..experiments.runner import run_grid, run_task
@@ -47,15 +49,9 @@ PAPER_ORDER = registry.PAPER_ORDER
 INIT_MODES = ("feasible", "random")
 
 
-def _miso_cpp():
-    import miso_cpp
-
-    return miso_cpp
-
-
 def available_methods() -> List[str]:
     """Methods ``miso_cpp.minimize`` offers, in Table 17's order (the paper's, then the registry's)."""
-    names = [str(n) for n in _miso_cpp().method_names()]
+    names = [str(n) for n in miso_cpp.method_names()]
     ordered = [n for n in PAPER_ORDER if n in names]
     return ordered + [n for n in names if n not in ordered]
 
@@ -268,7 +264,7 @@ def run_table17(
     if minimize is None:
         known = available_methods()
         # By default the built-in methods; plugins (miso_cpp.register_method) when named.
-        methods = list(methods) if methods else [n for n in known if n in _miso_cpp().registry.BUILTIN_METHODS]
+        methods = list(methods) if methods else [n for n in known if n in registry.BUILTIN_METHODS]
         if not methods:
             raise ValueError("no methods given")
         unknown = [x for x in methods if x not in known]
