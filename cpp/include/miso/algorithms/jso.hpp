@@ -44,16 +44,11 @@ struct JSOParams {
     // clang-format on
 
     void check() const {
-        if (!(r_Ninit > 0.0) || !std::isfinite(r_Ninit))
-            throw std::invalid_argument("r_Ninit must be finite and > 0, got " + detail::fmt_double(r_Ninit));
+        detail::shade::check_common_params(*this);
         if (!(p_max > 0.0 && p_max <= 1.0))
             throw std::invalid_argument("p_max must be in (0, 1], got " + detail::fmt_double(p_max));
         if (!(p_min > 0.0 && p_min <= p_max))
             throw std::invalid_argument("p_min must be in (0, p_max], got " + detail::fmt_double(p_min));
-        if (!(M_F_init > 0.0 && M_F_init <= 1.0))
-            throw std::invalid_argument("M_F_init must be in (0, 1], got " + detail::fmt_double(M_F_init));
-        if (!(M_CR_init >= 0.0 && M_CR_init <= 1.0))
-            throw std::invalid_argument("M_CR_init must be in [0, 1], got " + detail::fmt_double(M_CR_init));
     }
 
     static const detail::ParamTable<JSOParams>& table() {
@@ -74,16 +69,8 @@ struct JSOParams {
                 .add_choice(&JSOParams::p_schedule, "p_schedule",
                             "p from p_max to p_min linearly in nfes (paper), or the reference code's "
                             "p <- p (1 - 0.5 nfes/max_nfes) at every reduction",
-                            {{"linear", PSchedule::linear}, {"code", PSchedule::code}})
-                .add(&JSOParams::memory_size, "memory_size", "H; the last entry is read as M_F = M_CR = 0.9", 2.0, 1e6,
-                     true)
-                .add(&JSOParams::M_F_init, "M_F_init", "initial value of the M_F entries", 1e-6, 1.0)
-                .add(&JSOParams::M_CR_init, "M_CR_init", "initial value of the M_CR entries", 0.0, 1.0)
-                .add_choice(&JSOParams::bound_repair, "bound_repair",
-                            "a trial coordinate outside the box: midpoint between the parent and the violated "
-                            "bound (reference code) or redrawn uniformly in the box",
-                            {{"midpoint", BoundRepair::midpoint}, {"random", BoundRepair::random}});
-            return p;
+                            {{"linear", PSchedule::linear}, {"code", PSchedule::code}});
+            return detail::shade::add_memory_and_repair(p, "H; the last entry is read as M_F = M_CR = 0.9", 2.0);
         }();
         return t;
     }

@@ -39,14 +39,9 @@ struct LSHADEParams {
     // clang-format on
 
     void check() const {
-        if (!(r_Ninit > 0.0) || !std::isfinite(r_Ninit))
-            throw std::invalid_argument("r_Ninit must be finite and > 0, got " + detail::fmt_double(r_Ninit));
+        detail::shade::check_common_params(*this);
         if (!(p_best_rate > 0.0 && p_best_rate <= 1.0))
             throw std::invalid_argument("p_best_rate must be in (0, 1], got " + detail::fmt_double(p_best_rate));
-        if (!(M_F_init > 0.0 && M_F_init <= 1.0))
-            throw std::invalid_argument("M_F_init must be in (0, 1], got " + detail::fmt_double(M_F_init));
-        if (!(M_CR_init >= 0.0 && M_CR_init <= 1.0))
-            throw std::invalid_argument("M_CR_init must be in [0, 1], got " + detail::fmt_double(M_CR_init));
     }
 
     static const detail::ParamTable<LSHADEParams>& table() {
@@ -61,16 +56,8 @@ struct LSHADEParams {
                      3.0, 1e6, true)
                 .add(&LSHADEParams::r_arc, "r_arc", "archive capacity = round(r_arc * population size)", 0.0, 1e3)
                 .add(&LSHADEParams::p_best_rate, "p_best_rate",
-                     "x_pbest is drawn from the best max(2, round(p_best_rate * N)) individuals", 1e-6, 1.0)
-                .add(&LSHADEParams::memory_size, "memory_size", "H, the number of entries of M_CR and M_F", 1.0,
-                     1e6, true)
-                .add(&LSHADEParams::M_F_init, "M_F_init", "initial value of every M_F entry", 1e-6, 1.0)
-                .add(&LSHADEParams::M_CR_init, "M_CR_init", "initial value of every M_CR entry", 0.0, 1.0)
-                .add_choice(&LSHADEParams::bound_repair, "bound_repair",
-                            "a trial coordinate outside the box: midpoint between the parent and the violated "
-                            "bound (reference code) or redrawn uniformly in the box",
-                            {{"midpoint", BoundRepair::midpoint}, {"random", BoundRepair::random}});
-            return p;
+                     "x_pbest is drawn from the best max(2, round(p_best_rate * N)) individuals", 1e-6, 1.0);
+            return detail::shade::add_memory_and_repair(p, "H, the number of entries of M_CR and M_F", 1.0);
         }();
         return t;
     }

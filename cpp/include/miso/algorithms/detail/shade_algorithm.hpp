@@ -27,6 +27,30 @@
 
 namespace miso::detail::shade {
 
+/// The checks of the parameters every member's Params has (its own ones it checks itself).
+template <class P>
+void check_common_params(const P& p) {
+    if (!(p.r_Ninit > 0.0) || !std::isfinite(p.r_Ninit))
+        throw std::invalid_argument("r_Ninit must be finite and > 0, got " + fmt_double(p.r_Ninit));
+    if (!(p.M_F_init > 0.0 && p.M_F_init <= 1.0))
+        throw std::invalid_argument("M_F_init must be in (0, 1], got " + fmt_double(p.M_F_init));
+    if (!(p.M_CR_init >= 0.0 && p.M_CR_init <= 1.0))
+        throw std::invalid_argument("M_CR_init must be in [0, 1], got " + fmt_double(p.M_CR_init));
+}
+
+/// The memory entries and the bound repair in a member's parameter table (H's doc and lower
+/// limit are the member's: jSO fixes its last entry, so it needs two).
+template <class P>
+ParamTable<P>& add_memory_and_repair(ParamTable<P>& t, const std::string& memory_doc, double memory_min) {
+    return t.add(&P::memory_size, "memory_size", memory_doc, memory_min, 1e6, true)
+        .add(&P::M_F_init, "M_F_init", "initial value of every M_F entry", 1e-6, 1.0)
+        .add(&P::M_CR_init, "M_CR_init", "initial value of every M_CR entry", 0.0, 1.0)
+        .add_choice(&P::bound_repair, "bound_repair",
+                    "a trial coordinate outside the box: midpoint between the parent and the violated "
+                    "bound (reference code) or redrawn uniformly in the box",
+                    {{"midpoint", P::BoundRepair::midpoint}, {"random", P::BoundRepair::random}});
+}
+
 template <class Derived, class P>
 class ShadeAlgorithm : public Algorithm<Derived, P> {
     using Base = Algorithm<Derived, P>;
