@@ -50,6 +50,24 @@ def runs():
             sphere, [(-2, 2)] * 4, method=name, seed=5, max_iter=20, pop_size=12)
         yield name, "speed_reducer polish", 9, miso_cpp.minimize(
             miso_cpp.engineering("speed_reducer"), method=name, seed=9, max_evals=budget, polish=True)
+    # The options of the L-SHADE family, its max_iter schedule (the nominal budget of T generations).
+    f5 = lambda: miso_cpp.cec2017(5, 10)  # noqa: E731
+    variants = {"LSHADE": [{"bound_repair": "random"}, {"init_pop": "pop_size"}],
+                "jSO": [{"bound_repair": "random"}, {"init_pop": "pop_size"}, {"p_schedule": "code"}]}
+    for name, option_sets in variants.items():
+        for options in option_sets:
+            yield name, f"cec2017 F5 D10 {options}", 2, miso_cpp.minimize(
+                f5(), method=name, seed=2, max_evals=2000, pop_size=40, options=options)
+        yield name, "cec2017 F5 D10 max_iter=25", 4, miso_cpp.minimize(f5(), method=name, seed=4, max_iter=25)
+    # The other ends of a run: stopval, a polish under max_iter alone, a callback's stop.
+    for name in ("MISO", "GWO", "LSHADE"):
+        yield name, "sphere stopval=1e-2", 6, miso_cpp.minimize(
+            sphere, [(-2, 2)] * 4, method=name, seed=6, max_evals=3000, stopval=1e-2)
+        yield name, "sphere max_iter=15 polish", 8, miso_cpp.minimize(
+            sphere, [(-2, 2)] * 4, method=name, seed=8, max_iter=15, pop_size=10, polish=True)
+        yield name, "sphere callback stop at 5", 10, miso_cpp.minimize(
+            sphere, [(-2, 2)] * 4, method=name, seed=10, max_iter=50, pop_size=10,
+            callback=lambda state: state.nit >= 5)
 
 
 def main(argv=None) -> int:
