@@ -38,7 +38,20 @@ RUN_DEFAULTS: dict[str, Any] = dict(_core.run_defaults())
 
 def find_name(name: Any, names: Iterable[str]) -> str | None:
     """The entry of ``names`` that ``name`` spells, up to case (method names are case-insensitive
-    everywhere, as in C++), or None."""
+    everywhere, as in C++), or None.
+
+    Parameters
+    ----------
+    name
+        The name asked for (anything that is not a string matches nothing).
+    names
+        The known names, spelled as they are registered.
+
+    Returns
+    -------
+    str or None
+        The registered spelling of ``name``.
+    """
     if not isinstance(name, str):
         return None
     key = name.lower()
@@ -46,7 +59,24 @@ def find_name(name: Any, names: Iterable[str]) -> str | None:
 
 
 def unknown_name(kind: str, name: Any, names: Sequence[str], note: str = "") -> ValueError:
-    """The error for a name :func:`find_name` did not find: the known names, and the closest ones."""
+    """The error for a name :func:`find_name` did not find: the known names, and the closest ones.
+
+    Parameters
+    ----------
+    kind
+        What the name names, for the message ("method", "algorithm").
+    name
+        The name asked for.
+    names
+        The known names, listed in the message.
+    note
+        Text appended to the list (e.g. why some methods failed to load).
+
+    Returns
+    -------
+    ValueError
+        ``unknown KIND 'name'; available: ...``, with "did you mean ...?" when names are close.
+    """
     by_key = {n.lower(): n for n in names}
     close = difflib.get_close_matches(str(name).lower(), list(by_key), n=3) if isinstance(name, str) else []
     hint = f"; did you mean {' or '.join(repr(by_key[c]) for c in close)}?" if close else ""
