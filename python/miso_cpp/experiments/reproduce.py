@@ -16,6 +16,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+import miso_cpp
+
 from .. import registry
 from .grid import BASE_SEED, PAPER_BUDGET, Task, expand_problems, make_grid, problem_info
 
@@ -66,8 +68,6 @@ class Plan:
 def _available() -> dict[str, Any]:
     """The algorithms of this build, and per suite whether it is available (the engineering
     suite: the names of its problems)."""
-    import miso_cpp
-
     from .suites import EngineeringSuite, available
 
     avail: dict[str, Any] = {"methods": list(miso_cpp.method_names())}
@@ -306,10 +306,10 @@ def _draw(jobs: list[tuple[str, str, Callable[[Any], Any]]], store: Any, out: Pa
     import multiprocessing
     import os
 
-    from ..parallel import _worker_init, usable_cpus
+    from ..workers import init_worker, worker_count
     from . import plots
 
-    n = min(workers or usable_cpus(), len(jobs))
+    n = worker_count(workers, len(jobs))
     path = getattr(store, "path", None)
     # Workers are forked so that they inherit the runs and the jobs (a spawned one would have to be sent
     # them, and import everything again); where fork is not available they are drawn here.
@@ -324,7 +324,7 @@ def _draw(jobs: list[tuple[str, str, Callable[[Any], Any]]], store: Any, out: Pa
     _JOBS[:] = jobs
     plots._plt()  # matplotlib imported once, here, and inherited by every worker
     ctx = multiprocessing.get_context("fork")
-    pool = ctx.Pool(n, initializer=_worker_init, initargs=(os.getpid(),))
+    pool = ctx.Pool(n, initializer=init_worker, initargs=(os.getpid(),))
     try:
         tasks = [(i, str(path), out, tuple(formats)) for i in range(len(jobs))]
         yield from pool.imap(_worker_draw, tasks)
@@ -339,8 +339,6 @@ def _draw(jobs: list[tuple[str, str, Callable[[Any], Any]]], store: Any, out: Pa
 
 def qualitative_figure(algorithm: str = registry.REFERENCE, max_iter: int = 200, seed: int = 0) -> Any:
     """Fig 4 on 2-D versions of unimodal and multimodal functions of CEC2022."""
-    import miso_cpp
-
     from . import plots
 
     probs, labels = [], []

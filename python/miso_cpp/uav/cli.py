@@ -22,6 +22,8 @@ import sys
 from pathlib import Path
 from typing import List, Optional, Sequence
 
+import miso_cpp
+
 from ..experiments.grid import BASE_SEED, PAPER_BUDGET
 from ..experiments.reproduce import QUICK_RUNS
 from ..experiments.runner import EXECUTORS
@@ -119,7 +121,6 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         import csv
         import tempfile
 
-        import miso_cpp
         from .. import __main__ as cli
         from ..experiments.store import ResultStore
         from .experiment import collect, record_row, runs_csv_header
