@@ -14,6 +14,8 @@
 #include <iterator>
 #include <memory>
 #include <string>
+#include <type_traits>
+#include <variant>
 
 namespace py = pybind11;
 
@@ -308,14 +310,11 @@ private:
 }
 
 // Conversions of the run options: a value of the wrong type or out of the C++ type's range is
-// refused with the option's name (pybind11's own cast error names neither). The ranges of the
-// values themselves are checked by the core (detail::check_run_options).
+// refused with the option's name and range (pybind11's own cast error names neither); the values
+// are then checked against the table (detail::check_run_option_values).
 
-const char* const kRunKeys[] = {"pop_size",      "max_iter",          "max_evals",        "stopval",
-                                "max_time",      "seed",              "constraint_handling", "penalty",
-                                "penalty_power", "feasibility_tol",   "record_diagnostics", "record_positions",
-                                "polish",        "polish_method",     "polish_fraction",  "init",
-                                "params",        "callback"};
+/// The keys a run's options dict may have: the table's options and these.
+const char* const kOtherRunKeys[] = {"constraint_handling", "init", "params", "callback"};
 
 ::py::object option(const ::py::dict& d, const char* key) {
     return d.contains(key) && !d[key].is_none() ? ::py::object(d[key]) : ::py::object();
@@ -327,31 +326,25 @@ bool is_bool(const ::py::handle& h) {
     return PyBool_Check(h.ptr()) || ::py::isinstance(h, numpy().attr("bool_"));
 }
 
-/// A count option: an int (Python or numpy, not bool) in [0, hi].
-Index get_count(const ::py::dict& d, const char* key, Index fallback, Index hi) {
-    ::py::object v = option(d, key);
-    if (!v) return fallback;
-    const std::string range = std::string(key) + " must be an integer in [0, " + std::to_string(hi) + "], got ";
-    if (is_bool(v) || !PyIndex_Check(v.ptr())) throw std::invalid_argument(range + repr_of(v));
+/// A count option: an int (Python or numpy, not bool) that fits an Index; its range is the table's.
+Index count_value(const ::py::handle& v, const RunOptionSpec& spec) {
+    if (is_bool(v) || !PyIndex_Check(v.ptr())) detail::refuse_run_option(spec, repr_of(v));
     ::py::object i = ::py::reinterpret_steal<::py::object>(PyNumber_Index(v.ptr()));
     if (!i) throw ::py::error_already_set();
     int overflow = 0;
     const long long x = PyLong_AsLongLongAndOverflow(i.ptr(), &overflow);
-    if (overflow != 0 || x < 0 || x > hi) throw std::invalid_argument(range + repr_of(v));
+    if (overflow != 0) detail::refuse_run_option(spec, repr_of(v));
     return static_cast<Index>(x);
 }
 
-std::uint64_t get_seed(const ::py::dict& d) {
-    ::py::object v = option(d, "seed");
-    if (!v) return 0;
-    if (is_bool(v) || !PyIndex_Check(v.ptr()))
-        throw std::invalid_argument("seed must be an integer in [0, 2**64), got " + repr_of(v));
+std::uint64_t seed_value(const ::py::handle& v, const RunOptionSpec& spec) {
+    if (is_bool(v) || !PyIndex_Check(v.ptr())) detail::refuse_run_option(spec, repr_of(v));
     ::py::object i = ::py::reinterpret_steal<::py::object>(PyNumber_Index(v.ptr()));
     if (!i) throw ::py::error_already_set();
     const unsigned long long x = PyLong_AsUnsignedLongLong(i.ptr());
     if (x == static_cast<unsigned long long>(-1) && PyErr_Occurred()) {
         PyErr_Clear();
-        throw std::invalid_argument("seed must be an integer in [0, 2**64), got " + repr_of(v));
+        detail::refuse_run_option(spec, repr_of(v));
     }
     return x;
 }
@@ -370,18 +363,6 @@ double real_value(const ::py::handle& v, const std::string& what) {
     throw std::invalid_argument(what + " must be a real number, got " + repr_of(v) + " of type " + type_name(v));
 }
 
-double get_real(const ::py::dict& d, const char* key, double fallback) {
-    ::py::object v = option(d, key);
-    return v ? real_value(v, key) : fallback;
-}
-
-bool get_bool(const ::py::dict& d, const char* key, bool fallback) {
-    ::py::object v = option(d, key);
-    if (!v) return fallback;
-    if (!is_bool(v)) throw std::invalid_argument(std::string(key) + " must be True or False, got " + repr_of(v));
-    return v.cast<bool>();
-}
-
 std::string get_string(const ::py::dict& d, const char* key, const std::string& fallback) {
     ::py::object v = option(d, key);
     if (!v) return fallback;
@@ -390,34 +371,64 @@ std::string get_string(const ::py::dict& d, const char* key, const std::string& 
     return v.cast<std::string>();
 }
 
+/// The table's options given in `opts` (None: the default), converted and checked.
+void table_options_from_dict(const ::py::dict& opts, RunOptions& ro) {
+    for (const auto& e : detail::run_option_table()) {
+        ::py::object v = option(opts, e.spec.name.c_str());
+        if (!v) continue;
+        const auto& spec = e.spec;
+        std::visit(
+            [&](auto member) {
+                using V = std::decay_t<decltype(ro.*member)>;
+                if constexpr (std::is_same_v<V, Index>) {
+                    ro.*member = count_value(v, spec);
+                } else if constexpr (std::is_same_v<V, double>) {
+                    if (is_bool(v) || !(PyFloat_Check(v.ptr()) || PyLong_Check(v.ptr()) ||
+                                        ::py::isinstance(v, numpy().attr("floating")) ||
+                                        ::py::isinstance(v, numpy().attr("integer"))))
+                        detail::refuse_run_option(spec, repr_of(v) + " of type " + type_name(v));
+                    const double x = PyFloat_AsDouble(v.ptr());
+                    if (x == -1.0 && PyErr_Occurred()) {
+                        PyErr_Clear();
+                        detail::refuse_run_option(spec, repr_of(v));
+                    }
+                    ro.*member = x;
+                } else if constexpr (std::is_same_v<V, bool>) {
+                    if (!is_bool(v)) detail::refuse_run_option(spec, repr_of(v));
+                    ro.*member = v.template cast<bool>();
+                } else if constexpr (std::is_same_v<V, std::string>) {
+                    if (!::py::isinstance<::py::str>(v)) detail::refuse_run_option(spec, repr_of(v));
+                    ro.*member = v.template cast<std::string>();
+                } else {
+                    ro.*member = seed_value(v, spec);
+                }
+            },
+            e.member);
+    }
+    detail::check_run_option_values(ro);
+}
 
-RunOptions run_options_from_dict(Optimizer& opt, Index dim, const ::py::dict& opts) {
+void check_run_keys(const ::py::dict& opts) {
     for (auto item : opts) {
         if (!::py::isinstance<::py::str>(item.first))
             throw std::invalid_argument("run option names must be strings, got " + repr_of(item.first));
         const auto key = item.first.cast<std::string>();
-        if (std::find(std::begin(kRunKeys), std::end(kRunKeys), key) == std::end(kRunKeys)) {
-            std::string known;
-            for (const char* k : kRunKeys) known += (known.empty() ? "" : ", ") + std::string(k);
-            throw std::invalid_argument("unknown run option '" + key + "'; known options: " + known);
-        }
+        const auto& table = detail::run_option_table();
+        if (std::any_of(table.begin(), table.end(), [&](const auto& e) { return e.spec.name == key; }) ||
+            std::find(std::begin(kOtherRunKeys), std::end(kOtherRunKeys), key) != std::end(kOtherRunKeys))
+            continue;
+        std::string known;
+        for (const auto& e : table) known += (known.empty() ? "" : ", ") + e.spec.name;
+        for (const char* k : kOtherRunKeys) known += ", " + std::string(k);
+        throw std::invalid_argument("unknown run option '" + key + "'; known options: " + known);
     }
+}
+
+RunOptions run_options_from_dict(Optimizer& opt, Index dim, const ::py::dict& opts) {
+    check_run_keys(opts);
     RunOptions ro;  // its defaults are the fallbacks of every key not given
-    ro.pop_size = get_count(opts, "pop_size", ro.pop_size, detail::kMaxPopSize);
-    ro.max_iter = get_count(opts, "max_iter", ro.max_iter, detail::kMaxCount);
-    ro.max_evals = get_count(opts, "max_evals", ro.max_evals, detail::kMaxCount);
-    ro.stopval = get_real(opts, "stopval", ro.stopval);
-    ro.max_time = get_real(opts, "max_time", ro.max_time);
-    ro.seed = get_seed(opts);
+    table_options_from_dict(opts, ro);
     ro.constraint_handling = constraint_handling_from_string(get_string(opts, "constraint_handling", ro.constraint_handling.name()));
-    ro.penalty = get_real(opts, "penalty", ro.penalty);
-    ro.penalty_power = get_real(opts, "penalty_power", ro.penalty_power);
-    ro.feasibility_tol = get_real(opts, "feasibility_tol", ro.feasibility_tol);
-    ro.record_diagnostics = get_bool(opts, "record_diagnostics", ro.record_diagnostics);
-    ro.record_positions = get_bool(opts, "record_positions", ro.record_positions);
-    ro.polish = get_bool(opts, "polish", ro.polish);
-    ro.polish_method = get_string(opts, "polish_method", ro.polish_method);
-    ro.polish_fraction = get_real(opts, "polish_fraction", ro.polish_fraction);
     if (::py::object init_obj = option(opts, "init")) {
         Array init = ::py::cast<Array>(init_obj);
         if (init.ndim() != 2 || init.shape(1) != dim)
@@ -484,25 +495,47 @@ namespace {
     return result_to_dict(r);
 }
 
+::py::object run_option_default(const RunOptionSpec& s) {
+    switch (s.kind) {
+        case RunOptionKind::count: return ::py::int_(static_cast<long long>(s.default_value));
+        case RunOptionKind::flag: return ::py::bool_(s.default_value != 0.0);
+        case RunOptionKind::text: return ::py::str(s.default_text);
+        case RunOptionKind::seed: return ::py::int_(static_cast<unsigned long long>(s.default_value));
+        case RunOptionKind::real: break;
+    }
+    return ::py::float_(s.default_value);
+}
+
 ::py::dict run_defaults() {
-    const RunOptions ro;
     ::py::dict d;
-    d["pop_size"] = ro.pop_size;
-    d["max_iter"] = ro.max_iter;
-    d["max_evals"] = ro.max_evals;
-    d["stopval"] = ro.stopval;
-    d["max_time"] = ro.max_time;
-    d["seed"] = ro.seed;
-    d["constraint_handling"] = ro.constraint_handling.name();
-    d["penalty"] = ro.penalty;
-    d["penalty_power"] = ro.penalty_power;
-    d["feasibility_tol"] = ro.feasibility_tol;
-    d["record_diagnostics"] = ro.record_diagnostics;
-    d["record_positions"] = ro.record_positions;
-    d["polish"] = ro.polish;
-    d["polish_method"] = ro.polish_method;
-    d["polish_fraction"] = ro.polish_fraction;
+    for (const auto& s : run_option_specs()) d[::py::str(s.name)] = run_option_default(s);
+    d["constraint_handling"] = RunOptions{}.constraint_handling.name();
     return d;
+}
+
+::py::list run_options() {
+    ::py::list out;
+    for (const auto& s : run_option_specs()) {
+        ::py::dict d;
+        d["name"] = s.name;
+        d["kind"] = run_option_kind_name(s.kind);
+        d["default"] = run_option_default(s);
+        d["min"] = s.min_value;
+        d["max"] = s.max_value;
+        d["min_open"] = s.min_open;
+        d["max_open"] = s.max_open;
+        d["unset"] = s.unset;
+        d["range"] = detail::run_option_range_text(s);
+        d["doc"] = s.doc;
+        out.append(d);
+    }
+    return out;
+}
+
+/// The table's options in `opts` converted and checked, as a run would (other keys are not read).
+void check_run_options_dict(const ::py::dict& opts) {
+    RunOptions ro;
+    table_options_from_dict(opts, ro);
 }
 
 ::py::list methods() {
@@ -653,6 +686,11 @@ void bind_core(::py::module_& m) {
           "the registered methods (the built-in ones, then those registered at run time) with their parameters, "
           "tags and paper column");
     m.def("run_defaults", &run_defaults, "the defaults of the run options (RunOptions{} in C++)");
+    m.def("run_options", &run_options,
+          "the run options (detail::run_option_table): name, kind, default, min, max, min_open, max_open, unset, "
+          "range, doc");
+    m.def("check_run_options", &check_run_options_dict, ::py::arg("options"),
+          "checks the run options in a dict as a run does (ValueError naming the first bad one)");
     m.def("constraint_handling_names", &constraint_handler_names, "the registered constraint handlers' names");
     m.def(
         "check_bounds",

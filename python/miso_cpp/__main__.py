@@ -23,6 +23,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from ._arguments import option_help
 from .experiments.grid import BASE_SEED, PAPER_BUDGET
 from .experiments.plots import FORMATS as _PLOT_FORMATS
 from .experiments.reproduce import FIGURE_KINDS as _FIGURE_KINDS
@@ -63,12 +64,12 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--runs", type=int, default=PAPER_BUDGET["runs"], help="independent runs (default %(default)s)")
     r.add_argument("--run-index", type=int, action="append", default=None,
                    help="run only this run index (repeatable); it gets the same seed as in the full grid")
-    r.add_argument("--pop", type=int, default=RUN_DEFAULTS["pop_size"], help="population size N (default %(default)s)")
+    r.add_argument("--pop", type=int, default=RUN_DEFAULTS["pop_size"], help=option_help("pop_size"))
     r.add_argument("--iters", type=int, default=None,
-                   help=f"iterations T (default {RUN_DEFAULTS['max_iter']}, or no limit with --max-evals; "
-                        "0: no limit)")
+                   help=option_help("max_iter").replace(
+                       "%(default)s", f"{RUN_DEFAULTS['max_iter']}, or no limit with --max-evals"))
     r.add_argument("--max-evals", type=int, default=0,
-                   help="strict evaluation budget per run, alone the whole budget (default: none)")
+                   help=option_help("max_evals", "strict evaluation budget per run, alone the whole budget"))
     r.add_argument("--seed", type=int, default=BASE_SEED, help="base seed (default %(default)s)")
     r.add_argument("--params", default=None, help='JSON {"ALG": {"param": value}} of algorithm parameters')
     from .optimize import constraint_handling_names
@@ -119,7 +120,7 @@ def build_parser() -> argparse.ArgumentParser:
     mode.add_argument("--full", action="store_true", help="the whole paper (30 runs of N=30, T=500)")
     rp.add_argument("--out", default=None, help="output directory (default results/quick or results/full)")
     rp.add_argument("--runs", type=int, default=None, help="override the runs per algorithm and problem")
-    rp.add_argument("--iters", type=int, default=RUN_DEFAULTS["max_iter"], help="override T (default %(default)s)")
+    rp.add_argument("--iters", type=int, default=RUN_DEFAULTS["max_iter"], help=option_help("max_iter", "override T"))
     rp.add_argument("--seed", type=int, default=BASE_SEED, help="base seed (default %(default)s)")
     rp.add_argument("--no-figures", action="store_true", help="tables only: draw no figures")
     rp.add_argument("--format", default=_FIGURE_FORMATS,

@@ -21,8 +21,8 @@ from scipy.optimize import Bounds, OptimizeResult
 
 from . import _core, adapters
 from .constraints import constraint_set
-from .optimize import (_bounds_arrays, _check_flag, _check_run_args, _optimize_result, _run_options,
-                       _split_equality_tol)
+from ._arguments import (bounds_arrays, check_flag, check_run_args, optimize_result, run_options,
+                         split_equality_tol)
 from .registry import DEFAULT_METHOD, RUN_DEFAULTS
 
 __all__ = ["Optimizer"]
@@ -35,7 +35,7 @@ def _problem_description(bounds: Any, n_constraints: int | None) -> dict[str, An
     if isinstance(obj, _core.Problem) or (
         hasattr(obj, "lower") and hasattr(obj, "upper") and not isinstance(obj, (Bounds, Sequence, np.ndarray))
     ):
-        lo, hi = _bounds_arrays(np.column_stack([np.asarray(obj.lower, float), np.asarray(obj.upper, float)]))
+        lo, hi = bounds_arrays(np.column_stack([np.asarray(obj.lower, float), np.asarray(obj.upper, float)]))
         desc["n_ineq"] = int(getattr(obj, "n_ineq", 0) or 0)
         desc["integer_variables"] = [int(i) for i in getattr(obj, "integer_variables", []) or []]
         desc["feasibility_tolerance"] = float(getattr(obj, "feasibility_tolerance", 0.0) or 0.0)
@@ -43,10 +43,10 @@ def _problem_description(bounds: Any, n_constraints: int | None) -> dict[str, An
     else:
         foreign = adapters.adapt(obj) if not isinstance(obj, (Bounds, Sequence, np.ndarray)) else None
         if foreign is not None:
-            lo, hi = adapters.bounds_for(foreign, None, _bounds_arrays)
+            lo, hi = adapters.bounds_for(foreign, None, bounds_arrays)
             desc["name"] = foreign.name
         else:
-            lo, hi = _bounds_arrays(obj)
+            lo, hi = bounds_arrays(obj)
     if n_constraints is not None:
         if isinstance(n_constraints, bool) or not isinstance(n_constraints, (int, np.integer)) or n_constraints < 0:
             raise ValueError(f"n_constraints must be an integer >= 0, got {n_constraints!r}")
@@ -121,17 +121,17 @@ class Optimizer:
     ) -> None:
         if bounds is None:
             raise ValueError("bounds are required: (low, high) pairs, scipy.optimize.Bounds or a problem object")
-        name = _check_run_args(method, pop_size, max_iter, max_evals, stopval, constraint_handling)
+        name = check_run_args(method, pop_size, max_iter, max_evals, stopval, constraint_handling)
         desc = _problem_description(bounds, n_constraints)
-        options, equality_tol = _split_equality_tol(options, constraints)
+        options, equality_tol = split_equality_tol(options, constraints)
         cs = constraint_set(constraints, desc["lower"], desc["upper"],
-                            vectorized=_check_flag("vectorized", vectorized), equality_tol=equality_tol)
+                            vectorized=check_flag("vectorized", vectorized), equality_tol=equality_tol)
         if cs is not None:
             if n_constraints is not None or desc["n_ineq"]:
                 raise ValueError("constraints= and n_constraints (or a problem object's n_ineq) are both given: with "
                                  "constraints= the Optimizer evaluates g itself; give one of them")
             desc["n_ineq"] = cs.n
-        run_opts = _run_options(
+        run_opts = run_options(
             desc["lower"].size, bounds if hasattr(bounds, "initial_population") else None, name=name,
             pop_size=pop_size,
             max_iter=max_iter, max_evals=max_evals, seed=seed, polish=polish, options=options, init=init,
@@ -243,7 +243,7 @@ class Optimizer:
             if not self._core.done:
                 raise ValueError("result: the run is not done; keep asking and telling, or call stop() "
                                  "(.best is the best point so far)")
-            self._result = _optimize_result(self._core.result(), self._method)
+            self._result = optimize_result(self._core.result(), self._method)
         return self._result
 
     # -- checkpoint / resume ----------------------------------------------------------------------

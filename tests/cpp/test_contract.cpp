@@ -223,7 +223,7 @@ TEST_CASE("contract: bad inputs raise std::invalid_argument naming the value") {
         CHECK_THROWS_WITH_AS(opt->run(ok, small), doctest::Contains("pop_size 1 is too small"), std::invalid_argument);
         RunOptions neg = o;
         neg.max_evals = -5;
-        CHECK_THROWS_WITH_AS(opt->run(ok, neg), doctest::Contains("max_evals must be >= 0, got -5"),
+        CHECK_THROWS_WITH_AS(opt->run(ok, neg), doctest::Contains("max_evals must be an integer in [0, 1000000000000], got -5"),
                              std::invalid_argument);
         RunOptions none = o;
         none.max_iter = 0;
@@ -394,22 +394,22 @@ TEST_CASE("contract: run options of the wrong kind are refused before any evalua
         };
         RunOptions a = o;
         a.stopval = std::nan("");
-        refused(a, "stopval must not be NaN");
+        refused(a, "stopval must be a real number in [-inf, inf), got nan");
         a = o;
         a.max_time = -1.0;
-        refused(a, "max_time must be >= 0");
+        refused(a, "max_time must be a real number in [0, inf], got ");
         a = o;
         a.max_time = std::nan("");
-        refused(a, "max_time must be >= 0");
+        refused(a, "max_time must be a real number in [0, inf], got ");
         a = o;
         a.pop_size = Index(1) << 40;
-        refused(a, "pop_size must be in [");
+        refused(a, "pop_size must be an integer in [1, ");
         a = o;
         a.max_iter = Index(1) << 60;
-        refused(a, "max_iter must be in [0, ");
+        refused(a, "max_iter must be an integer in [0, ");
         a = o;
         a.max_evals = Index(1) << 60;
-        refused(a, "max_evals must be in [0, ");
+        refused(a, "max_evals must be an integer in [0, ");
         CHECK(p.calls == 0);
         for (const auto& spec : opt->param_specs()) {
             CAPTURE(spec.name);

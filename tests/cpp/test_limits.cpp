@@ -330,6 +330,30 @@ TEST_CASE("limits: every parameter table accepts exactly the range its refusal p
     CHECK(refusal([&] { cma.set_param("tolfun", 1e300); }).empty());
 }
 
+TEST_CASE("limits: every run option accepts exactly the range its refusal prints, and its default") {
+    using miso::RunOptionKind;
+    const double nan = std::nan("");
+    const double inf = std::numeric_limits<double>::infinity();
+    miso::detail::check_run_option_values(miso::RunOptions{});  // the defaults are inside the ranges
+    for (const auto& s : miso::run_option_specs()) {
+        CAPTURE(s.name);
+        CHECK(!s.doc.empty());
+        if (s.kind != RunOptionKind::real && s.kind != RunOptionKind::count) continue;
+        const std::string range = miso::detail::run_option_range_text(s);
+        for (double v : {s.min_value, s.max_value, nan, -inf, inf, s.min_value - 1, s.max_value + 1, 0.5, -1.0}) {
+            CAPTURE(v);
+            const bool low = v > s.min_value || (v == s.min_value && !s.min_open);
+            const bool high = v < s.max_value || (v == s.max_value && !s.max_open);
+            const bool integral = s.kind != RunOptionKind::count || v == std::floor(v);
+            const bool accepted = !std::isnan(v) && ((low && high && integral) || v == s.unset);
+            CHECK(miso::detail::run_option_accepts(s, v) == accepted);
+            if (!accepted)
+                CHECK(refusal([&] { miso::detail::check_run_option(s, v); }).find(s.name + " must be " + range + ", got ") == 0);
+        }
+        CHECK(range.find(s.min_open ? "(" : "[") != std::string::npos);
+    }
+}
+
 TEST_CASE("limits: every miso::opt setter validates its value when it is set") {
     const double nan = std::nan("");
     miso::opt o("MISO", 3);
@@ -340,11 +364,16 @@ TEST_CASE("limits: every miso::opt setter validates its value when it is set") {
     CHECK(refusal([&] { o.set_xtol_rel(nan); }) == "xtol_rel must not be NaN");
     CHECK(refusal([&] { o.set_xtol_abs(nan); }) == "xtol_abs must not be NaN");
     CHECK(refusal([&] { o.set_xtol_abs(std::vector<double>{0.0, nan, 0.0}); }) == "xtol_abs must not be NaN");
-    CHECK(refusal([&] { o.set_param("penalty", -1.0); }).find("penalty must be finite and >= 0") == 0);
-    CHECK(refusal([&] { o.set_param("penalty", inf); }).find("penalty must be finite and >= 0") == 0);
-    CHECK(refusal([&] { o.set_param("penalty_power", 0.0); }).find("penalty_power must be finite and > 0") == 0);
-    CHECK(refusal([&] { o.set_param("polish_fraction", 1.0); }).find("polish_fraction must be in (0, 1)") == 0);
-    CHECK(refusal([&] { o.set_param("polish_fraction", nan); }).find("polish_fraction must be in (0, 1)") == 0);
+    // The run options' one check (detail::check_run_option), with the messages minimize, Optimizer
+    // and the grid give for the same values (tests/python/test_run_options.py).
+    CHECK(refusal([&] { o.set_param("penalty", -1.0); }) == "penalty must be a real number in [0, inf), got -1");
+    CHECK(refusal([&] { o.set_param("penalty", inf); }) == "penalty must be a real number in [0, inf), got inf");
+    CHECK(refusal([&] { o.set_param("penalty_power", 0.0); }) ==
+          "penalty_power must be a real number in (0, inf), got 0");
+    CHECK(refusal([&] { o.set_param("polish_fraction", 1.0); }) ==
+          "polish_fraction must be a real number in (0, 1), got 1");
+    CHECK(refusal([&] { o.set_param("polish_fraction", nan); }).find("polish_fraction must be a real number in (0, 1)") ==
+          0);
     CHECK(refusal([&] { o.set_param("polish", 2.0); }).find("invalid value 2 for polish") == 0);
     CHECK(refusal([&] { o.set_population(1); }).find("population must be 0 (the default) or in [") == 0);
     CHECK(refusal([&] { o.set_population(2000000); }).find("population must be 0 (the default) or in [") == 0);

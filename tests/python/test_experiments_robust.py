@@ -112,7 +112,7 @@ GOOD = ["--problems", "classic:sphere:2", "--runs", "2", "--iters", "3", "--pop"
      "unknown classic function 'no_such_fn'"),
     (["--algorithms", "SO", "--problems", "classic:sphere:1000000000"], "dimension must be in [1, 100000]"),
     (["--algorithms", "SO", "--run-index", "5"], "run index 5 is outside the grid's 2 runs"),
-    (["--algorithms", "SO", "--pop", str(10**30)], "pop_size must be an integer in [2, 1000000]"),
+    (["--algorithms", "SO", "--pop", str(10**30)], "pop_size must be an integer in [1, 1000000]"),
     (["--algorithms", "SO", "--iters", str(10**30)], "max_iter must be an integer in [0, "),
     (["--algorithms", "SO", "--max-evals", "-5"], "max_evals must be an integer in [0, "),
     (["--algorithms", "SO", "--workers", "0"], "--workers must be >= 1"),

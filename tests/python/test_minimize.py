@@ -213,12 +213,12 @@ def test_diagnostics():
         ({"bounds": [(0, 1)], "method": "nope"}, "unknown method 'nope'"),
         ({"bounds": [(0, 1)], "pop_size": 1}, "pop_size 1 is too small"),
         ({"bounds": [(0, 1)], "pop_size": 2.5}, "pop_size must be an integer"),
-        ({"bounds": [(0, 1)], "max_evals": -3}, "max_evals must be >= 0"),
+        ({"bounds": [(0, 1)], "max_evals": -3}, r"max_evals must be an integer in \[0, 1000000000000\], got -3"),
         ({"bounds": [(0, 1)], "max_iter": 0}, "no stopping rule"),
         ({"bounds": [(0, 1)], "options": {"nope": 1}}, "unknown parameter 'nope'"),
         ({"bounds": [(0, 1)], "options": {"branch_test": "x"}}, "expected one of: temp, q"),
         ({"bounds": [(0, 1)], "options": {"c2": -1.0}}, "invalid value -1 for parameter 'c2'"),
-        ({"bounds": [(0, 1)], "seed": -1}, "seed must be in"),
+        ({"bounds": [(0, 1)], "seed": -1}, r"seed must be an integer in \[0, 2\*\*64\), got -1"),
         ({"bounds": [(0, 1)], "seed": "abc"}, "seed must be an int"),
         ({"bounds": [(0, 1)], "init": np.zeros((1, 3))}, r"init must have shape \(k, 1\)"),
         ({"bounds": [(0, 1)], "constraint_handling": "x"}, "constraint_handling must be one of"),
@@ -357,12 +357,12 @@ def test_wrong_vectorized_shapes_say_what_was_returned_and_expected(make, return
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"pop_size": 2**70}, r"pop_size must be an integer in \[0, 1000000\]"),
-        ({"pop_size": 10**7}, r"pop_size must be an integer in \[0, 1000000\]"),
+        ({"pop_size": 2**70}, r"pop_size must be an integer in \[1, 1000000\]"),
+        ({"pop_size": 10**7}, r"pop_size must be an integer in \[1, 1000000\]"),
         ({"max_evals": 10**30, "max_iter": None}, r"max_evals must be an integer in \[0, 1000000000000\]"),
         ({"max_iter": 2**64}, r"max_iter must be an integer in \[0, 1000000000000\]"),
         ({"max_iter": np.uint64(2**63 + 5)}, r"max_iter must be an integer in \[0, "),
-        ({"seed": 2**70}, r"seed must be in \[0, 2\*\*64\)"),
+        ({"seed": 2**70}, r"seed must be an integer in \[0, 2\*\*64\)"),
         ({"seed": 1.5}, "seed must be an int"),
         ({"pop_size": None}, "pop_size must be an integer"),
         ({"options": {"egg_draw": 1}}, r"parameter 'egg_draw' of MISO is a choice: expected one of: scalar, per_dim"),
@@ -375,7 +375,7 @@ def test_wrong_vectorized_shapes_say_what_was_returned_and_expected(make, return
                                          r"\(integer\)"),
         ({"options": {"nope": 1}}, "unknown parameter 'nope' for MISO; known parameters: c1, c2"),
         ({"options": [("c1", 1)]}, "options must be a dict"),
-        ({"max_time": -1}, r"max_time .* must be a real number in \[0, inf\], got -1"),
+        ({"max_time": -1}, r"max_time must be a real number in \[0, inf\], got -1"),
         ({"max_time": np.nan}, r"max_time .* got nan"),
         ({"max_time": "10"}, r"max_time .* got '10' of type str"),
         ({"stopval": np.nan}, "stopval must be .* got nan"),
@@ -431,7 +431,7 @@ def test_run_binding_refuses_unknown_keys_and_wrong_types():
     p = miso_cpp.classic("sphere", 3)
     with pytest.raises(ValueError, match="unknown run option 'max_evalz'"):
         miso_cpp._core.run("MISO", p, {"max_evalz": 100, "max_iter": 2})
-    with pytest.raises(ValueError, match=r"pop_size must be an integer in \[0, 1000000\], got 'a'"):
+    with pytest.raises(ValueError, match=r"pop_size must be an integer in \[1, 1000000\], got 'a'"):
         miso_cpp._core.run("MISO", p, {"pop_size": "a"})
     with pytest.raises(ValueError, match="polish must be True or False"):
         miso_cpp._core.run("MISO", p, {"polish": 1})

@@ -401,7 +401,7 @@ GOOD = ["--problems", "classic:sphere:2", "--runs", "1", "--iters", "2", "--pop"
     (["--seed", "-1"], "base seed must be an integer in [0, "),
     (["--iters", str(10**12 + 1)], "max_iter must be an integer in [0, 1000000000000]"),
     (["--max-evals", str(2**63)], "max_evals must be an integer in [0, 1000000000000]"),
-    (["--pop", str(2**63)], "pop_size must be an integer in [2, 1000000]"),
+    (["--pop", str(2**63)], "pop_size must be an integer in [1, 1000000]"),
     (["--runs", "0"], "runs must be an integer in [1, "),
     (["--runs", str(2**63)], "runs must be an integer in [1, "),
     (["--run-index", str(2**63)], "run index 9223372036854775808 is outside"),

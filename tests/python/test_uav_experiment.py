@@ -108,7 +108,7 @@ def test_bad_protocol_arguments():
     with pytest.raises(ValueError, match="runs"):
         run_table17(["A"], runs=0, minimize=local_search)
     with pytest.raises(ValueError, match="pop"):
-        run_table17(["A"], pop=1, minimize=local_search)
+        run_table17(["A"], pop=0, minimize=local_search)
     with pytest.raises(ValueError, match="init"):
         run_table17(["A"], init="lhs", minimize=local_search)
 

@@ -173,8 +173,8 @@ def test_cli_runs_csv_written_as_runs_finish_equals_the_final_one(tmp_path, caps
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["--pop", str(10**11)], "pop must be <= 1000000"),
-    (["--iters", str(10**30)], "iters must be <="),
+    (["--pop", str(10**11)], "pop must be an integer in [1, 1000000]"),
+    (["--iters", str(10**30)], "iters must be an integer in [0, 1000000000000]"),
     (["--reference", "NOPE"], "unknown reference method 'NOPE'"),
     (["--methods", "SO,NOPE"], "unknown method 'NOPE'"),
 ])

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from .suites import ENGINEERING_ORDER, MAX_DIM, ProblemInfo, expand_spec, get_suite, key_info
+from .._arguments import OPTIONS_DICT_KEYS, POLISH_ONLY, check_run_option
 from ..registry import RUN_DEFAULTS, iteration_limit
 
 __all__ = [
@@ -47,11 +48,7 @@ PAPER_BUDGET = {"pop_size": RUN_DEFAULTS["pop_size"], "max_iter": RUN_DEFAULTS["
 #: problem gets ``run_seed(BASE_SEED, key, r)``.
 BASE_SEED = 2024
 
-#: Largest population, iteration count, evaluation budget and run count a grid accepts: far above
-#: any experiment's needs, and those the C++ core accepts (kMaxPopSize, kMaxCount in
-#: core/optimizer.hpp), so that a grid the checks pass is never refused at its first run.
-MAX_POP_SIZE = 1_000_000
-MAX_BUDGET = 10**12
+#: Largest run count a grid accepts (N, T and the budget are the run options' own: _arguments).
 MAX_RUNS = 1_000_000
 #: Largest base seed: the results store keeps it in a signed 64-bit INTEGER column.
 MAX_BASE_SEED = 2**63 - 1
@@ -160,13 +157,9 @@ def resolved_params(algorithm: str, params: dict[str, Any] | None) -> dict[str, 
     return out
 
 
-#: Run options ``minimize`` takes next to an algorithm's own parameters, with their valid ranges
-#: (low, high, low inclusive). The grid never polishes, so the polish options are not among them.
-_RUN_OPTIONS = {
-    "penalty": (0.0, math.inf, True),
-    "penalty_power": (0.0, math.inf, False),
-    "feasibility_tol": (0.0, math.inf, True),
-}
+#: Run options ``minimize`` takes in ``options`` next to an algorithm's own parameters. The grid never
+#: polishes, so the polish options are not among them.
+_RUN_OPTIONS = tuple(n for n in OPTIONS_DICT_KEYS if n not in POLISH_ONLY)
 
 
 def _method_spec(algorithm: str) -> dict[str, Any]:
@@ -192,7 +185,8 @@ def _finite(v: Any) -> float | None:
 def validate_params(algorithm: str, params: dict[str, Any] | None) -> None:
     """Check every parameter of ``algorithm`` against its spec in ``miso_cpp.methods()``.
 
-    Names must be the algorithm's own (or a run option: penalty, penalty_power, feasibility_tol);
+    Names must be the algorithm's own (or a run option of ``options``: penalty, penalty_power,
+    feasibility_tol, checked as minimize checks them);
     a choice parameter takes one of its choice names, an integer parameter an integral number, a
     real parameter a finite number, each inside its [min, max]. Raises ValueError naming the
     algorithm, the parameter and what is allowed.
@@ -207,12 +201,7 @@ def validate_params(algorithm: str, params: dict[str, Any] | None) -> None:
     for key, value in params.items():
         where = f"parameter {key!r} of {name}"
         if key in _RUN_OPTIONS:
-            low, high, inclusive = _RUN_OPTIONS[key]
-            x = _finite(value)
-            if x is None:
-                raise ValueError(f"{where} must be a finite number, got {value!r}")
-            if x < low or (not inclusive and x == low):
-                raise ValueError(f"{where} must be {'>=' if inclusive else '>'} {low:g}, got {value!r}")
+            check_run_option(key, value)
             continue
         q = specs.get(key)
         if q is None:
@@ -395,14 +384,12 @@ def make_grid(
             algs.append(match[0])
     if not algs:
         raise ValueError("no algorithms given")
-    for label, value, low, high in (("runs", runs, 1, MAX_RUNS), ("pop_size", pop_size, 2, MAX_POP_SIZE),
-                                    ("max_iter", max_iter, 0, MAX_BUDGET), ("max_evals", max_evals, 0, MAX_BUDGET)):
-        if value is None and label in ("max_iter", "max_evals"):
-            continue
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-            raise ValueError(f"{label} must be an integer in [{low}, {high}], got {value!r}")
-        if not low <= value <= high:
-            raise ValueError(f"{label} must be an integer in [{low}, {high}], got {value!r}")
+    if isinstance(runs, bool) or not isinstance(runs, (int, np.integer)) or not 1 <= runs <= MAX_RUNS:
+        raise ValueError(f"runs must be an integer in [1, {MAX_RUNS}], got {runs!r}")
+    check_run_option("pop_size", pop_size)
+    for label, value in (("max_iter", max_iter), ("max_evals", max_evals)):
+        if value is not None:
+            check_run_option(label, value)
     max_evals = int(max_evals or 0)
     max_iter = iteration_limit(max_iter, max_evals)
     if not max_iter and not max_evals:

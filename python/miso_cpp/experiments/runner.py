@@ -134,7 +134,7 @@ def run_task(task: Task, minimize: Callable[..., Any] | None = None,
 
     import miso_cpp
     from miso_cpp import plugins as plugin_registry
-    from miso_cpp.optimize import _initial_points
+    from miso_cpp._arguments import initial_points as _initial_points
 
     plugin_registry.ensure(plugins)
 

@@ -31,10 +31,10 @@ import numpy as np
 from scipy.optimize import OptimizeResult
 
 from ..experiments import stats
-from ..experiments.grid import BASE_SEED, PAPER_BUDGET, Task, make_grid, make_problem, run_seed
+from ..experiments.grid import BASE_SEED, MAX_RUNS, PAPER_BUDGET, Task, make_grid, make_problem, run_seed
 from ..experiments.runner import run_grid, run_task
 from ..experiments.store import ResultStore
-from ..optimize import _initial_points
+from .._arguments import check_run_option, initial_points as _initial_points
 from .. import registry
 from .model import PathProblem
 from .scenario import PRESETS, Scenario
@@ -255,11 +255,12 @@ def run_table17(
     ``minimize`` stands in for ``miso_cpp.minimize`` (runs serially, method names unchecked).
     ``on_run(row)`` gets each run finished now as a :func:`runs_csv_row`.
     """
-    for name, value, low, high in (("runs", runs, 1, 10**6), ("iters", iters, 1, 2**53), ("pop", pop, 2, 10**6)):
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-            raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
-        if value > high:
-            raise ValueError(f"{name} must be <= {high}, got {value!r}")
+    if isinstance(runs, bool) or not isinstance(runs, (int, np.integer)) or not 1 <= runs <= MAX_RUNS:
+        raise ValueError(f"runs must be an integer in [1, {MAX_RUNS}], got {runs!r}")
+    check_run_option("max_iter", iters, label="iters")
+    check_run_option("pop_size", pop, label="pop")
+    if iters == 0:
+        raise ValueError("iters must be >= 1: the UAV protocol has no evaluation budget to end a run")
     if init not in INIT_MODES:
         raise ValueError(f"init must be one of {INIT_MODES}, got {init!r}")
     name, mode = _scenario_name(scenario)

@@ -24,27 +24,16 @@ namespace miso {
 
 namespace detail {
 
-// The checks of the run options that are single numbers, written once: EvaluatorOptions,
-// RunOptions (check_run_options) and miso::opt's setters all call these.
-
-/// NaN compares false with everything, so as a threshold or limit it would silently mean "never".
+/// NaN compares false with everything, so as a threshold or limit it would silently mean "never"
+/// (miso::opt's tolerances; the run options' own check is detail::check_run_option).
 inline void check_not_nan(const char* option, double v) {
     if (std::isnan(v)) throw std::invalid_argument(std::string(option) + " must not be NaN");
-}
-inline void check_penalty(double v) {
-    if (!(v >= 0.0) || !std::isfinite(v))
-        throw std::invalid_argument("penalty must be finite and >= 0, got " + fmt_double(v));
-}
-inline void check_penalty_power(double v) {
-    if (!(v > 0.0) || !std::isfinite(v))
-        throw std::invalid_argument("penalty_power must be finite and > 0, got " + fmt_double(v));
-}
-inline void check_polish_fraction(double v) {
-    if (!(v > 0.0 && v < 1.0)) throw std::invalid_argument("polish_fraction must be in (0, 1), got " + fmt_double(v));
 }
 
 }  // namespace detail
 
+/// The Evaluator's share of a run's options, made from RunOptions that check_run_options has
+/// checked (detail::evaluator_options).
 struct EvaluatorOptions {
     /// Strict budget: no evaluation beyond it (0 = unlimited).
     Index max_evals = 0;
@@ -62,16 +51,6 @@ struct EvaluatorOptions {
     double feasibility_tol = 0.0;
     /// Set from another thread (or by the objective) to stop the run at the next evaluation.
     const std::atomic<bool>* force_stop = nullptr;
-
-    void check() const {
-        if (max_evals < 0) throw std::invalid_argument("max_evals must be >= 0, got " + std::to_string(max_evals));
-        detail::check_not_nan("stopval", stopval);
-        detail::check_not_nan("max_time", max_time);
-        detail::check_penalty(penalty);
-        detail::check_penalty_power(penalty_power);
-        if (!(feasibility_tol >= 0.0))
-            throw std::invalid_argument("feasibility_tol must be >= 0, got " + detail::fmt_double(feasibility_tol));
-    }
 };
 
 class Evaluator {
@@ -81,7 +60,6 @@ public:
     Evaluator(const Problem& problem, EvaluatorOptions options)
         : m_problem(problem), m_opt(options), m_lower(problem.lower()), m_upper(problem.upper()),
           m_dim(problem.dim()), m_n_ineq(problem.n_ineq()), m_g(m_n_ineq), m_start(Clock::now()) {
-        m_opt.check();
         m_handler = make_constraint_handler(
             m_opt.constraint_handling,
             ConstraintSettings{m_n_ineq, m_opt.penalty, m_opt.penalty_power, m_opt.feasibility_tol});

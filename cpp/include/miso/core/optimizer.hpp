@@ -14,6 +14,7 @@
 #include "miso/core/problem.hpp"
 #include "miso/core/result.hpp"
 #include "miso/core/rng.hpp"
+#include "miso/core/run_options.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -22,9 +23,12 @@
 #include <cstdint>
 #include <exception>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 namespace miso {
@@ -87,6 +91,144 @@ struct RunOptions {
     std::function<void()> poll;
     const std::atomic<bool>* force_stop = nullptr;
 };
+
+namespace detail {
+
+/// Upper limits of the counts a run accepts: beyond them the products the run loop forms (the
+/// nominal budget N(T + 1), a D x N population) would overflow or could not be allocated.
+inline constexpr Index kMaxPopSize = 1000000;
+inline constexpr Index kMaxPopulationEntries = 100000000;
+inline constexpr Index kMaxCount = 1000000000000;  // 10^12, for max_iter and max_evals
+
+/// A run option's spec and the RunOptions member it describes (the member's type is the kind).
+struct RunOptionEntry {
+    RunOptionSpec spec;
+    std::variant<Index RunOptions::*, double RunOptions::*, bool RunOptions::*, std::string RunOptions::*,
+                 std::uint64_t RunOptions::*>
+        member;
+};
+
+/// The run options, described once: every list, check, conversion, flag and docs table of them
+/// derives from this one (Python reads it as _core.run_options()). The defaults are RunOptions{}'s.
+/// Not here: constraint_handling (a handler, core/constraint_handler.hpp), init, and the callables.
+inline const std::vector<RunOptionEntry>& run_option_table() {
+    static const std::vector<RunOptionEntry> table = [] {
+        std::vector<RunOptionEntry> t;
+        auto add = [&t](auto member, std::string name, std::string doc, double lo, double hi, bool lo_open = false,
+                        bool hi_open = false) {
+            RunOptionEntry e{};
+            e.member = member;
+            auto& s = e.spec;
+            s.name = std::move(name);
+            s.doc = std::move(doc);
+            s.min_value = lo;
+            s.max_value = hi;
+            s.min_open = lo_open;
+            s.max_open = hi_open;
+            const RunOptions defaults;
+            using M = decltype(member);
+            if constexpr (std::is_same_v<M, Index RunOptions::*>) {
+                s.kind = RunOptionKind::count;
+                s.integer = true;
+                s.default_value = static_cast<double>(defaults.*member);
+            } else if constexpr (std::is_same_v<M, double RunOptions::*>) {
+                s.kind = RunOptionKind::real;
+                s.default_value = defaults.*member;
+            } else if constexpr (std::is_same_v<M, bool RunOptions::*>) {
+                s.kind = RunOptionKind::flag;
+                s.integer = true;
+                s.default_value = (defaults.*member) ? 1.0 : 0.0;
+            } else if constexpr (std::is_same_v<M, std::string RunOptions::*>) {
+                s.kind = RunOptionKind::text;
+                s.default_text = defaults.*member;
+            } else {
+                s.kind = RunOptionKind::seed;
+                s.integer = true;
+                s.default_value = static_cast<double>(defaults.*member);
+            }
+            t.push_back(std::move(e));
+            return &t.back().spec;
+        };
+        add(&RunOptions::pop_size, "pop_size", "population size N (each method may need more: min_pop_size)", 1,
+            kMaxPopSize);
+        add(&RunOptions::max_iter, "max_iter", "iterations T; 0: no limit (then max_evals ends the run)", 0,
+            kMaxCount);
+        add(&RunOptions::max_evals, "max_evals", "strict evaluation budget; 0: none", 0, kMaxCount);
+        add(&RunOptions::stopval, "stopval", "stop at the first feasible point with f <= stopval; -inf: off", -inf,
+            inf, false, true);
+        add(&RunOptions::max_time, "max_time", "wall-clock limit in seconds; 0: none", 0, inf);
+        add(&RunOptions::seed, "seed", "seed of the run's one random generator", 0, 0);
+        add(&RunOptions::penalty, "penalty", "coefficient lambda of the static penalty f + lambda * sum max(0, g)^p",
+            0, inf, false, true);
+        add(&RunOptions::penalty_power, "penalty_power", "exponent p of the static penalty", 0, inf, true, true);
+        auto* tol = add(&RunOptions::feasibility_tol, "feasibility_tol",
+                        "feasible when the total violation is <= this", 0, inf, false, true);
+        tol->unset = -1.0;
+        tol->unset_doc = "the problem's own tolerance";
+        add(&RunOptions::record_diagnostics, "record_diagnostics",
+            "record mean fitness, diversity, I_C and exploration/exploitation per iteration", 0, 1);
+        add(&RunOptions::record_positions, "record_positions", "record the population after every iteration", 0,
+            1);
+        add(&RunOptions::polish, "polish",
+            "polish the best point with a derivative-free NLopt method inside the budget", 0, 1);
+        add(&RunOptions::polish_method, "polish_method",
+            "the polish's NLopt method: auto (LN_BOBYQA, LN_SBPLX in 1-D, LN_COBYLA with constraints) or a "
+            "derivative-free NLopt name",
+            0, 0);
+        add(&RunOptions::polish_fraction, "polish_fraction", "share of the budget reserved for the polish", 0, 1,
+            true, true);
+        return t;
+    }();
+    return table;
+}
+
+/// The entry of run option `name`; std::invalid_argument listing the options for another name.
+inline const RunOptionEntry& run_option(const std::string& name) {
+    for (const auto& e : run_option_table())
+        if (e.spec.name == name) return e;
+    std::string known;
+    for (const auto& e : run_option_table()) known += (known.empty() ? "" : ", ") + e.spec.name;
+    throw std::invalid_argument("unknown run option '" + name + "'; known options: " + known);
+}
+
+inline void check_run_option(const std::string& name, double value) { check_run_option(run_option(name).spec, value); }
+
+/// A numeric option's value as a double (a count, real or flag); NaN for a text or the seed.
+inline double run_option_number(const RunOptionEntry& e, const RunOptions& o) {
+    return std::visit(
+        [&o](auto member) -> double {
+            using V = std::decay_t<decltype(o.*member)>;
+            if constexpr (std::is_same_v<V, Index> || std::is_same_v<V, double>)
+                return static_cast<double>(o.*member);
+            else if constexpr (std::is_same_v<V, bool>)
+                return (o.*member) ? 1.0 : 0.0;
+            else
+                return std::numeric_limits<double>::quiet_NaN();
+        },
+        e.member);
+}
+
+/// Every option of the table checked (the values only; check_run_options adds what depends on
+/// the problem and the method). A count is written as an integer in the refusal.
+inline void check_run_option_values(const RunOptions& o) {
+    for (const auto& e : run_option_table()) {
+        if (e.spec.kind == RunOptionKind::count) {
+            const Index v = o.*std::get<Index RunOptions::*>(e.member);
+            if (!run_option_accepts(e.spec, static_cast<double>(v))) refuse_run_option(e.spec, std::to_string(v));
+        } else if (e.spec.kind == RunOptionKind::real || e.spec.kind == RunOptionKind::flag) {
+            check_run_option(e.spec, run_option_number(e, o));
+        }
+    }
+}
+
+}  // namespace detail
+
+/// The run options' specs (name, kind, range, default, doc), in the table's order.
+inline std::vector<RunOptionSpec> run_option_specs() {
+    std::vector<RunOptionSpec> out;
+    for (const auto& e : detail::run_option_table()) out.push_back(e.spec);
+    return out;
+}
 
 class Optimizer;
 
@@ -260,37 +402,21 @@ inline Index sized(const std::string& what, const std::string& option, Index req
     return n;
 }
 
-/// Upper limits of the counts a run accepts: beyond them the products the run loop forms (the
-/// nominal budget N(T + 1), a D x N population) would overflow or could not be allocated.
-inline constexpr Index kMaxPopSize = 1000000;
-inline constexpr Index kMaxPopulationEntries = 100000000;
-inline constexpr Index kMaxCount = 1000000000000;  // 10^12, for max_iter and max_evals
-
 inline void check_run_options(const Problem& problem, const RunOptions& o, const Optimizer& opt) {
     if (problem.dim() < 1) throw std::invalid_argument("dimension must be >= 1, got " + std::to_string(problem.dim()));
     detail::check_bounds(problem.lower(), problem.upper());
     if (problem.lower().size() != problem.dim())
         throw std::invalid_argument("bounds length mismatch: problem has dimension " + std::to_string(problem.dim()) +
                                     " but " + std::to_string(problem.lower().size()) + " bounds");
+    check_run_option_values(o);
     if (o.pop_size < opt.min_pop_size())
         throw std::invalid_argument("pop_size " + std::to_string(o.pop_size) + " is too small for " + opt.name() +
                                     ": it needs at least " + std::to_string(opt.min_pop_size()));
-    if (o.pop_size > kMaxPopSize)
-        throw std::invalid_argument("pop_size must be in [" + std::to_string(opt.min_pop_size()) + ", " +
-                                    std::to_string(kMaxPopSize) + "], got " + std::to_string(o.pop_size));
     if (o.pop_size * problem.dim() > kMaxPopulationEntries)
         throw std::invalid_argument("pop_size " + std::to_string(o.pop_size) + " times dimension " +
                                     std::to_string(problem.dim()) + " is more than " +
                                     std::to_string(kMaxPopulationEntries) +
                                     " coordinates (a population matrix of 800 MB); use a smaller pop_size");
-    if (o.max_iter < 0 || o.max_iter > kMaxCount)
-        throw std::invalid_argument("max_iter must be in [0, " + std::to_string(kMaxCount) + "], got " +
-                                    std::to_string(o.max_iter));
-    if (o.max_evals < 0)
-        throw std::invalid_argument("max_evals must be >= 0, got " + std::to_string(o.max_evals));
-    if (o.max_evals > kMaxCount)
-        throw std::invalid_argument("max_evals must be in [0, " + std::to_string(kMaxCount) + "], got " +
-                                    std::to_string(o.max_evals));
     if (o.max_iter == 0 && o.max_evals == 0)
         throw std::invalid_argument("no stopping rule: set max_iter or max_evals");
     if (o.max_evals > 0) {
@@ -301,10 +427,6 @@ inline void check_run_options(const Problem& problem, const RunOptions& o, const
                                         "'s initial population (" + init.source +
                                         "): the budget must cover at least that");
     }
-    check_not_nan("stopval", o.stopval);
-    if (!(o.max_time >= 0.0))
-        throw std::invalid_argument("max_time must be >= 0 seconds (0 = no limit), got " + fmt_double(o.max_time));
-    check_polish_fraction(o.polish_fraction);
     if (o.polish) polish_plan(o.polish_method, problem.dim(), problem.n_ineq() > 0);  // a bad name fails now
     if (o.init.cols() > 0) {
         if (o.init.rows() != problem.dim())

@@ -229,17 +229,17 @@ public:
             }
             m_s.constraint_handling = ConstraintHandling(names[static_cast<std::size_t>(v)]);
         } else if (n == "penalty") {
-            detail::check_penalty(v);
+            detail::check_run_option("penalty", v);
             m_s.penalty = v;
         } else if (n == "penalty_power") {
-            detail::check_penalty_power(v);
+            detail::check_run_option("penalty_power", v);
             m_s.penalty_power = v;
         } else if (n == "polish") {
             if (v != 0.0 && v != 1.0)
                 throw std::invalid_argument("invalid value " + detail::fmt_double(v) + " for polish: expected 0 or 1");
             m_s.polish = v != 0;
         } else if (n == "polish_fraction") {
-            detail::check_polish_fraction(v);
+            detail::check_run_option("polish_fraction", v);
             m_s.polish_fraction = v;
         } else {
             alg().set_param(n, v);
