@@ -105,7 +105,7 @@ def check_flag(label: str, value: Any) -> bool:
     return bool(value)
 
 
-def paramparam_range_text(lo: float, hi: float) -> str:
+def param_range_text(lo: float, hi: float) -> str:
     """A parameter's accepted values as the C++ refusal writes them (detail::range_text): finite values
     only, so an infinite bound is open, "[0, inf)"."""
     return f"{'[' if math.isfinite(lo) else '('}{fmt(lo)}, {fmt(hi)}{']' if math.isfinite(hi) else ')'}"

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AskTell', 'CecProblem', 'EngineeringProblem', 'Problem', 'callable_problem', 'cec2017', 'cec2017_available', 'cec2022', 'cec2022_available', 'cec_kernel', 'cec_kernel_builds', 'cec_kernels_available', 'check_bounds', 'classic_names', 'classic_problem', 'constraint_handling_names', 'engineering_problem_names', 'engineering_variants', 'make_engineering', 'methods', 'objective_value', 'objective_values', 'register_external', 'run', 'run_defaults', 'set_cec_kernel', 'unregister_external']
+__all__: list[str] = ['AskTell', 'CecProblem', 'EngineeringProblem', 'Problem', 'callable_problem', 'cec2017', 'cec2017_available', 'cec2022', 'cec2022_available', 'cec_kernel', 'cec_kernel_builds', 'cec_kernels_available', 'check_bounds', 'check_run_options', 'classic_names', 'classic_problem', 'constraint_handling_names', 'engineering_problem_names', 'engineering_variants', 'make_engineering', 'methods', 'objective_value', 'objective_values', 'register_external', 'run', 'run_defaults', 'run_options', 'set_cec_kernel', 'unregister_external']
 class Problem:
     """
     A box-bounded problem implemented in C++ (or a wrapped callable).
@@ -208,6 +208,10 @@ def check_bounds(lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64],
     """
     the library's bounds check (ValueError naming the first bad bound), with Python's number format
     """
+def check_run_options(options: dict) -> None:
+    """
+    checks the run options in a dict as a run does (ValueError naming the first bad one)
+    """
 def classic_names() -> list[str]:
     ...
 def classic_problem(function: str, dim: typing.SupportsInt | typing.SupportsIndex, shift: typing.Any = None, bound: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> Problem:
@@ -251,6 +255,10 @@ def run(method: str, problem: Problem, options: dict) -> dict:
 def run_defaults() -> dict:
     """
     the defaults of the run options (RunOptions{} in C++)
+    """
+def run_options() -> list:
+    """
+    the run options (detail::run_option_table): name, kind, default, min, max, min_open, max_open, unset, range, doc
     """
 def set_cec_kernel(kernel: str) -> None:
     """

@@ -11,8 +11,8 @@ import numpy as np
 from scipy.optimize import Bounds, OptimizeResult
 
 from . import _core, adapters, parallel, plugins
-from ._arguments import (bounds_arrays, check_real, check_run_args, fmt, is_bool, optimize_result, run_options,
-                         split_equality_tol)
+from ._arguments import (bounds_arrays, check_flag, check_real, check_run_args, fmt, is_bool, optimize_result,
+                         run_options, split_equality_tol)
 from .constraints import constraint_set
 from .registry import DEFAULT_METHOD, RUN_DEFAULTS
 
@@ -306,7 +306,7 @@ def minimize(
     # (the counts' upper limits and the method-specific minimums come from the C++ core, which names
     # them too). Optimizer (ask/tell) shares these checks.
     name = check_run_args(method, pop_size, max_iter, max_evals, stopval, constraint_handling)
-    vectorized = _check_flag("vectorized", vectorized)
+    vectorized = check_flag("vectorized", vectorized)
     if callback is not None and not callable(callback):
         raise ValueError(f"callback must be callable or None, got {callback!r}")
     show = _progress(name, disp)

@@ -104,7 +104,7 @@ GOOD = ["--problems", "classic:sphere:2", "--runs", "2", "--iters", "3", "--pop"
     (["--algorithms", "SO,MISO", "--params", '{"MISO": {"c3": null}}'], "'c3' of MISO"),
     (["--algorithms", "SO,MISO", "--params", '{"MISO": {"no_such": 1}}'], "unknown parameter 'no_such' of MISO"),
     (["--algorithms", "SO,MISO", "--params", '{"MISO": {"use_levy": 0.5}}'], "'use_levy' of MISO must be an integer"),
-    (["--algorithms", "SO,GWO", "--params", '{"GWO": {"penalty": -1}}'], "'penalty' of GWO"),
+    (["--algorithms", "SO,GWO", "--params", '{"GWO": {"penalty": -1}}'], "penalty must be a real number in [0, inf), got -1"),
     (["--algorithms", "SO", "--params", '{"SO": 3}'], "--params must be a JSON object"),
     (["--algorithms", "SO", "--problems", "classic:sphere:2", "engineering:no_such_beam"],
      "unknown engineering problem 'no_such_beam'"),

@@ -55,10 +55,8 @@ def test_the_keyword_options_are_keywords_of_minimize_and_optimizer_and_the_rest
         assert f"``{name}``" in doc, name
 
 
-@pytest.mark.parametrize("spec", _core.run_options(), ids=lambda o: o["name"])
+@pytest.mark.parametrize("spec", [o for o in _core.run_options() if o["kind"] == "real"], ids=lambda o: o["name"])
 def test_each_real_option_is_accepted_exactly_inside_its_printed_range(spec):
-    if spec["kind"] != "real":
-        pytest.skip("not a real option")
     lo, hi = spec["min"], spec["max"]
     probes = {lo, hi, math.nan, -math.inf, math.inf, lo - 1, hi + 1, 0.5, 1e300, -1e300, -1.0}
     text = f"{spec['name']} must be {spec['range']}, got "
