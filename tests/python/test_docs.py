@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import inspect
 import re
+from pathlib import Path
 
 import pytest
 
@@ -204,3 +205,20 @@ def test_methods_table_shows_defaults_and_narrower_widths():
     choice = next(p for p in miso["params"] if p.get("choices"))
     assert f"{choice['name']}={choice['default']}" in flat
     assert max(len(line) for line in table.format(80).splitlines()) <= 80
+
+
+def test_the_worked_example_algorithm_on_the_architecture_page_is_the_tested_file():
+    """docs/architecture.md shows examples/algorithm/random_search.hpp, which
+    tests/cpp/test_worked_example.cpp registers and runs: the page's code is that file's."""
+    root = Path(__file__).resolve().parents[2]
+    page = (root / "docs" / "architecture.md").read_text(encoding="utf-8")
+    marker = "<!-- worked-example: algorithm examples/algorithm/random_search.hpp -->"
+    block = page[page.index(marker):].split("```cpp\n", 1)[1].split("```", 1)[0]
+    shown = [line.strip() for line in block.splitlines() if line.strip()]
+    source = (root / "examples" / "algorithm" / "random_search.hpp").read_text(encoding="utf-8")
+    lines = [line.strip() for line in source.splitlines() if line.strip()]
+    first = lines.index(shown[0])
+    assert lines[first:first + len(shown)] == shown
+    assert shown[-1] == "};" and lines[first + len(shown)].startswith("}  // namespace")
+    test = (root / "tests" / "cpp" / "test_worked_example.cpp").read_text(encoding="utf-8")
+    assert '#include "../../examples/algorithm/random_search.hpp"' in test and '{"sota"}' in test

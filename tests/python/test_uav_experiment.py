@@ -13,7 +13,7 @@ from scipy import stats
 
 import miso_cpp
 from miso_cpp.experiments.reproduce import QUICK_RUNS
-from miso_cpp.optimize import _initial_points
+from miso_cpp._arguments import initial_points as _initial_points
 from miso_cpp.registry import PAPER_ALGORITHMS
 from miso_cpp.uav import experiment, paper_problem
 from miso_cpp.uav.experiment import MethodResult, run_seeds, run_table17, summarize
@@ -122,7 +122,7 @@ def test_bad_protocol_arguments():
     with pytest.raises(ValueError, match="runs"):
         run_table17(["SO"], runs=0)
     with pytest.raises(ValueError, match="pop"):
-        run_table17(["SO"], pop=1)
+        run_table17(["SO"], pop=0)
     with pytest.raises(ValueError, match="init"):
         run_table17(["SO"], init="lhs")
     with pytest.raises(ValueError, match="unknown method 'NOPE'"):

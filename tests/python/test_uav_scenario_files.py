@@ -173,8 +173,8 @@ def test_cli_runs_csv_written_as_runs_finish_equals_the_final_one(tmp_path, caps
 
 # The checks of miso-cpp run (the grid's), which this command is a preset of.
 @pytest.mark.parametrize("argv, message", [
-    (["--pop", str(10**11)], "pop_size must be an integer in [2, 1000000]"),
-    (["--iters", str(10**30)], "max_iter must be an integer in [0, "),
+    (["--pop", str(10**11)], "pop_size must be an integer in [1, 1000000]"),
+    (["--iters", str(10**30)], "max_iter must be an integer in [0, 1000000000000]"),
     (["--reference", "NOPE"], "unknown reference method 'NOPE'"),
     (["--methods", "SO,NOPE"], "unknown algorithm 'NOPE'"),
 ])

@@ -35,7 +35,7 @@ from .grid import Task, make_problem, problem_info, validate_tasks
 from .suites import get_suite
 from .store import ResultStore
 from .. import plugins as plugin_registry
-from ..optimize import _initial_points
+from .._arguments import initial_points as _initial_points
 from ..workers import init_worker, stop_process_pool, worker_count
 
 __all__ = ["EXECUTORS", "GridSummary", "run_task", "run_grid"]

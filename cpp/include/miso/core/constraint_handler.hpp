@@ -184,7 +184,7 @@ class PenaltyHandler final : public ConstraintHandler {
 public:
     using ConstraintHandler::ConstraintHandler;
     /// λ and p. A run that does not give them takes RunOptions::penalty and penalty_power, whose
-    /// values are checked against these specs too (detail::check_penalty).
+    /// values are checked against these specs too (the run-option table reads its ranges from here).
     static const std::vector<ParamSpec>& param_specs() {
         static const std::vector<ParamSpec> specs = {
             {"penalty", "lambda, the weight of the violations (under every handler also the polish's weight of v)",
@@ -457,14 +457,6 @@ inline ConstraintSettings handler_settings(const ConstraintHandlerInfo& info, co
         if (p.name == "penalty_power") s.penalty_power = value;
     }
     return s;
-}
-
-/// The checks of the run options' penalty and penalty_power: the static penalty's own specs.
-inline void check_penalty(double v) {
-    check_param_value(PenaltyHandler::param_specs()[0], v, "constraint handler 'penalty'");
-}
-inline void check_penalty_power(double v) {
-    check_param_value(PenaltyHandler::param_specs()[1], v, "constraint handler 'penalty'");
 }
 
 }  // namespace detail
