@@ -160,6 +160,20 @@ def test_each_kind_writes_its_files_png_by_default_pdf_on_request(runs, tmp_path
     assert all(p.read_bytes().startswith(b"%PDF") for p in both if p.suffix == ".pdf")
 
 
+def test_the_drawing_pool_orders_every_figure_kind():
+    from miso_cpp.experiments import reproduce
+
+    assert sorted(reproduce._DRAW_ORDER) == sorted(FIGURE_KINDS)
+    assert sorted(reproduce._DRAW_ORDER.values()) == list(range(len(FIGURE_KINDS)))
+
+
+def test_the_pool_yields_the_figures_in_job_order_whatever_order_they_are_drawn_in(runs, tmp_path):
+    store, df = runs
+    serial = write_figures(store, df, tmp_path / "one", workers=1)
+    pooled = write_figures(store, df, tmp_path / "two", workers=2)
+    assert [p.name for p in pooled] == [p.name for p in serial]
+
+
 def test_diagnostic_groups_limit_the_exploration_and_diversity_figures(runs, tmp_path):
     store, df = runs
     kinds = ["convergence", "exploration", "diversity"]

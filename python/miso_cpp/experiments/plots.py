@@ -765,25 +765,25 @@ def qualitative(problems: Sequence[Any], algorithm: str = REFERENCE, *, pop_size
         a0, a1, a2, a3, a4 = axes[row]
         zshow = Z - opt + 1.0
         a0.contourf(gx, gy, np.log10(np.maximum(zshow, 1e-12)), levels=30, cmap="viridis")
-        a0.set_title(f"{name}: landscape (log10 f - F* + 1)", fontsize=9)
+        a0.set_title(f"{name}: landscape (log10 f - F* + 1)", fontsize=9, y=1.0)
         a1.contour(gx, gy, np.log10(np.maximum(zshow, 1e-12)), levels=15, cmap="Greys", linewidths=0.6)
         P = h["positions"]
         a1.scatter(P[:, :, 0].ravel(), P[:, :, 1].ravel(), s=2, c="#1f77b4", alpha=0.25)
         a1.scatter([res.x[0]], [res.x[1]], s=60, c="#d62728", marker="*", label="best")
         a1.set_xlim(lo[0], hi[0])
         a1.set_ylim(lo[1], hi[1])
-        a1.set_title("search history", fontsize=9)
+        a1.set_title("search history", fontsize=9, y=1.0)
         a1.legend(fontsize=7, loc="upper right")
         mf = np.asarray(h["mean_fitness"]) - opt
         a2.plot(mf, color="#2ca02c")
         _log_if_decades(a2, mf)
-        a2.set_title("mean fitness - F*", fontsize=9)
+        a2.set_title("mean fitness - F*", fontsize=9, y=1.0)
         a3.plot(P[:, 0, 0], color="#9467bd")
-        a3.set_title("trajectory of x1 (1st individual)", fontsize=9)
+        a3.set_title("trajectory of x1 (1st individual)", fontsize=9, y=1.0)
         best = np.asarray(h["best"]) - opt
         a4.plot(best, color="#d62728")
         _log_if_decades(a4, best)
-        a4.set_title("convergence (best f - F*)", fontsize=9)
+        a4.set_title("convergence (best f - F*)", fontsize=9, y=1.0)
         for ax in (a2, a3, a4):
             ax.set_xlabel("iteration", fontsize=8)
             ax.grid(alpha=0.3)

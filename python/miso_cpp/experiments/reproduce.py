@@ -274,6 +274,11 @@ def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[st
     return [p for k in kinds for p in files[k]]
 
 
+#: The order in which the drawing pool starts the figure kinds: the costliest first (the 2-D runs and
+#: landscapes of Fig. 4, then the grids of curves), the single small figures last.
+_DRAW_ORDER = {kind: rank for rank, kind in enumerate(
+    ("qualitative", "convergence", "ablation", "box", "exploration", "diversity", "friedman", "sankey", "radar"))}
+
 #: The figure jobs of the running :func:`write_figures`, for the forked workers that draw them.
 _JOBS: list[tuple[str, str, Callable[[Any], Any]]] = []
 _WORKER_STORE: list[Any] = []
@@ -326,8 +331,17 @@ def _draw(jobs: list[tuple[str, str, Callable[[Any], Any]]], store: Any, out: Pa
     ctx = multiprocessing.get_context("fork")
     pool = ctx.Pool(n, initializer=init_worker, initargs=(os.getpid(),))
     try:
-        tasks = [(i, str(path), out, tuple(formats)) for i in range(len(jobs))]
-        yield from pool.imap(_worker_draw, tasks)
+        # The longest jobs first, so that the pool does not end on one of them alone; the results
+        # are still yielded in job order.
+        order = sorted(range(len(jobs)), key=lambda i: (_DRAW_ORDER.get(jobs[i][0], len(_DRAW_ORDER)), i))
+        tasks = [(i, str(path), out, tuple(formats)) for i in order]
+        done: dict[int, Any] = {}
+        following = 0
+        for index, result in pool.imap_unordered(_worker_draw, tasks):
+            done[index] = result
+            while following in done:
+                yield following, done.pop(following)
+                following += 1
         pool.close()
     except BaseException:
         pool.terminate()  # Ctrl-C or an error: the workers stop at once
