@@ -126,17 +126,21 @@ def test_budget_by_evaluations(tmp_path):
     assert (df["nfev"] <= 257).all() and (df["max_evals"] == 257).all()
 
 
-def test_cpu_time_includes_the_thread_a_method_starts_itself():
+def test_cpu_time_includes_the_thread_a_method_starts_itself(monkeypatch):
     # NLopt's methods evaluate a C++ problem on NLopt's own worker thread while the run's thread
     # waits; the record's CPU time must hold the worker's, which the result reports.
     task = make_grid(["nlopt:GN_CRS2_LM"], "cec2017:F1:10", runs=1, max_iter=0, max_evals=20000, pop_size=30)[0]
     seen = {}
 
+    minimize = miso_cpp.minimize
+
     def recording_minimize(*args, **kwargs):
-        seen["res"] = miso_cpp.minimize(*args, **kwargs)
+        seen["res"] = minimize(*args, **kwargs)
         return seen["res"]
 
-    rec = run_task(task, minimize=recording_minimize)
+    monkeypatch.setattr(miso_cpp, "minimize", recording_minimize)
+    rec = run_task(task)
+    monkeypatch.undo()
     worker = seen["res"].worker_cpu_time
     assert rec["nfev"] == 20000 and worker > 0.0
     assert rec["cpu_time"] >= worker

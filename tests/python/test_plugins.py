@@ -321,7 +321,7 @@ def test_spawned_workers_register_the_plugins_again():
     here = [run_task(t) for t in tasks]
     ctx = get_context("spawn")
     with ProcessPoolExecutor(1, mp_context=ctx) as pool:
-        there = [pool.submit(run_task, t, None, plugins.portable()).result() for t in tasks]
+        there = [pool.submit(run_task, t, plugins.portable()).result() for t in tasks]
     for a, b in zip(here, there):
         assert a["algorithm"] == b["algorithm"] and a["fun"] == b["fun"] and a["x"] == b["x"]
         np.testing.assert_array_equal(a["curve_best"], b["curve_best"])

@@ -45,17 +45,13 @@ EXECUTORS = ("auto", "thread", "process", "dask", "serial")
 _DIAGNOSTICS = ("mean_fitness", "diversity", "inertia", "exploration", "exploitation")
 
 
-def run_task(task: Task, minimize: Callable[..., Any] | None = None,
-             plugins: Sequence[tuple[Any, ...]] = ()) -> dict[str, Any]:
+def run_task(task: Task, plugins: Sequence[tuple[Any, ...]] = ()) -> dict[str, Any]:
     """Run one task and return its record (what the store keeps).
 
     Parameters
     ----------
     task : Task
         The run.
-    minimize : callable, optional
-        Stands in for :func:`miso_cpp.minimize` (tests drive the pipeline with a tiny optimizer); it
-        gets the same arguments.
     plugins : list, optional
         The parent's plugin registrations (:func:`miso_cpp.plugins.portable`), registered here first
         when this process lacks them (a spawned worker).
@@ -76,7 +72,7 @@ def run_task(task: Task, minimize: Callable[..., Any] | None = None,
         # evaluations its sampler spent can be recorded.
         extra = dict(extra, init=_initial_points(extra["init"], problem, int(problem.dim), task.pop_size, seed))
         init_nfev = int(getattr(problem, "last_init_evaluations", 0))
-    res = (minimize or miso_cpp.minimize)(
+    res = miso_cpp.minimize(
         problem,
         method=task.algorithm,
         pop_size=task.pop_size,
@@ -359,9 +355,9 @@ class _InlineExecutor(Executor):
 _PLUGIN_RUN_LOCK = threading.Lock()
 
 
-def _run_plugin_alone(task: Task, minimize: Any, registrations: Sequence[tuple[Any, ...]]) -> dict[str, Any]:
+def _run_plugin_alone(task: Task, registrations: Sequence[tuple[Any, ...]]) -> dict[str, Any]:
     with _PLUGIN_RUN_LOCK:
-        return run_task(task, minimize, registrations)
+        return run_task(task, registrations)
 
 
 def _run_pool(executor: str | Executor, n_workers: int, todo: Sequence[Task],
@@ -395,7 +391,7 @@ def _run_pool(executor: str | Executor, n_workers: int, todo: Sequence[Task],
                     exhausted = True
                     break
                 threaded = isinstance(pool, ThreadPoolExecutor) and plugin_registry.is_plugin(t.algorithm)
-                pending.add(pool.submit(_run_plugin_alone if threaded else run_task, t, None, registrations))
+                pending.add(pool.submit(_run_plugin_alone if threaded else run_task, t, registrations))
             if not pending:
                 break
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
