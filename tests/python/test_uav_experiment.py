@@ -127,6 +127,13 @@ def test_bad_protocol_arguments():
         run_table17(["SO"], init="lhs")
     with pytest.raises(ValueError, match="unknown method 'NOPE'"):
         run_table17(["NOPE"])
+    with pytest.raises(ValueError, match="unknown reference method 'NOPE'"):
+        run_table17(["SO"], reference="NOPE")
+
+
+def test_method_names_are_case_insensitive_as_everywhere():
+    table = run_table17(["so", "miso"], runs=1, iters=2, pop=10, reference="Miso")
+    assert set(table.methods) == {"MISO", "SO"} and table.reference == "MISO"
 
 
 def test_cli_reports_bad_input_without_a_traceback(capsys, tmp_path):

@@ -247,11 +247,16 @@ def run_table17(
     methods = list(methods) if methods else [n for n in known if n in registry.BUILTIN_METHODS]
     if not methods:
         raise ValueError("no methods given")
-    unknown = [x for x in methods if x not in known]
-    if unknown:
-        raise ValueError(f"unknown method {unknown[0]!r}; available: {', '.join(known)}")
-    if reference is not None and reference not in known:
-        raise ValueError(f"unknown reference method {reference!r}; available: {', '.join(known)}")
+    for i, x in enumerate(methods):  # case-insensitive, as every method lookup
+        found = registry.find_name(x, known)
+        if found is None:
+            raise registry.unknown_name("method", x, known)
+        methods[i] = found
+    if reference is not None:
+        found = registry.find_name(reference, known)
+        if found is None:
+            raise registry.unknown_name("reference method", reference, known)
+        reference = found
     tasks = make_grid(methods, key, runs=runs, base_seed=seed, pop_size=pop, max_iter=iters)
     tmp = tempfile.TemporaryDirectory(prefix="miso-uav-") if store is None else None
     db = ResultStore(Path(tmp.name) / "runs.sqlite") if tmp is not None else (
