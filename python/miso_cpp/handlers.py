@@ -12,11 +12,11 @@ evaluation. The text form is what the result store records.
 
 from __future__ import annotations
 
-import math
 import textwrap
 from typing import Any
 
 from . import _core
+from .registry import default_text
 
 __all__ = ["ConstraintHandler", "HandlerTable", "as_handler", "constraint_handlers", "constraint_handling_names"]
 
@@ -141,7 +141,7 @@ class HandlerTable(list):
         for h in self:
             rows.append((h["name"], "", "", h["doc"]))
             for p in h["params"] or [{"name": "(no parameters)", "default": None, "range": "", "doc": ""}]:
-                default = "" if p["default"] is None else _default_text(p["default"])
+                default = "" if p["default"] is None else default_text(p["default"])
                 rows.append(("", f"{p['name']} = {default}" if default else p["name"], p["range"], p["doc"]))
         param_w = max([len("parameter = default")] + [len(r[1]) for r in rows])
         range_w = max([len("accepts")] + [len(r[2]) for r in rows])
@@ -167,11 +167,6 @@ class HandlerTable(list):
         return self.format()
 
     __repr__ = __str__
-
-
-def _default_text(value: float) -> str:
-    x = float(value)
-    return str(int(x)) if math.isfinite(x) and x == int(x) and abs(x) < 1e6 else f"{x:.6g}"
 
 
 def constraint_handlers() -> HandlerTable:

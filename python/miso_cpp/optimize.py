@@ -11,11 +11,11 @@ import numpy as np
 from scipy.optimize import Bounds, OptimizeResult
 
 from . import _core, adapters, parallel, plugins
-from ._arguments import (bounds_arrays, check_flag, check_real, check_run_args, fmt, is_bool, optimize_result,
+from ._arguments import (bounds_arrays, check_flag, check_real, check_run_args, is_bool, optimize_result,
                          run_options, split_equality_tol)
 from .constraints import constraint_set
 from .handlers import ConstraintHandler, constraint_handling_names
-from .registry import DEFAULT_METHOD, RUN_DEFAULTS
+from .registry import DEFAULT_METHOD, RUN_DEFAULTS, default_text
 
 __all__ = ["constraint_handling_names", "methods", "minimize", "method_names"]
 
@@ -36,7 +36,7 @@ class MethodTable(list):
 
         width = max(int(width), 60)
         rows = [(m["name"], m["summary"],
-                 ", ".join(f"{p['name']}={_default_text(p['default'])}" for p in m["params"]) or "(none)")
+                 ", ".join(f"{p['name']}={default_text(p['default'])}" for p in m["params"]) or "(none)")
                 for m in self]
         header = ("method", "summary", "parameters (= default)")
         name_w = max(len(r[0]) for r in rows + [header])
@@ -62,14 +62,6 @@ class MethodTable(list):
         return self.format()
 
     __repr__ = __str__
-
-
-def _default_text(value: Any) -> str:
-    """A parameter default as the table shows it: a choice's name, small integers exact, else 6 digits."""
-    if isinstance(value, str):
-        return value
-    x = float(value)
-    return fmt(x) if x == int(x) and abs(x) < 1e6 else f"{x:.6g}"
 
 
 def methods() -> MethodTable:

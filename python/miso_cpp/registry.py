@@ -7,6 +7,7 @@ written once, in C++; likewise the run defaults come from ``RunOptions{}`` (``co
 from __future__ import annotations
 
 import difflib
+import math
 from collections.abc import Iterable, Sequence
 from typing import Any
 
@@ -24,6 +25,7 @@ __all__ = [
     "REFERENCE",
     "RUN_DEFAULTS",
     "SOTA_ALGORITHMS",
+    "default_text",
     "find_name",
     "iteration_limit",
     "tagged",
@@ -34,6 +36,26 @@ _METHODS: list[dict[str, Any]] = _core.methods()
 
 #: The run options' defaults (N, T, penalty, polish fraction, ...), as C++ has them.
 RUN_DEFAULTS: dict[str, Any] = dict(_core.run_defaults())
+
+
+def default_text(value: Any) -> str:
+    """A parameter's default as the method and handler tables print it.
+
+    Parameters
+    ----------
+    value
+        The default: a number, or a choice parameter's name.
+
+    Returns
+    -------
+    str
+        A choice's name as it is; finite integral values below 10**6 exactly (``3``, not ``3.0``);
+        other numbers to six significant digits.
+    """
+    if isinstance(value, str):
+        return value
+    x = float(value)
+    return str(int(x)) if math.isfinite(x) and x == int(x) and abs(x) < 1e6 else f"{x:.6g}"
 
 
 def find_name(name: Any, names: Iterable[str]) -> str | None:
