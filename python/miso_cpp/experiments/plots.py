@@ -227,12 +227,12 @@ def _problems(df: Any, problems: Sequence[str] | None) -> list[str]:
     return keys
 
 
-def _ids_by_problem_and_algorithm(df: Any) -> dict[tuple[str, str], list[int]]:
-    """The run ids of ``df`` per (problem, algorithm), in ``df``'s order: one pass over the frame
-    rather than a boolean mask per panel and method."""
-    out: dict[tuple[str, str], list[int]] = {}
-    for key, rid in zip(zip(df["problem"], df["algorithm"]), df["id"]):
-        out.setdefault(key, []).append(int(rid))
+def _by_problem_and_algorithm(values: Any, df: Any) -> dict[tuple[str, str], list[Any]]:
+    """``values`` (one per row of ``df``) grouped per (problem, algorithm), in ``df``'s order: one pass
+    over the frame rather than a boolean mask per panel and method."""
+    out: dict[tuple[str, str], list[Any]] = {}
+    for key, v in zip(zip(df["problem"], df["algorithm"]), values):
+        out.setdefault(key, []).append(v)
     return out
 
 
@@ -247,7 +247,7 @@ def convergence(store: ResultStore, df: Any, problems: Sequence[str] | None = No
     algs = _order(sub["algorithm"])
     colors = _colors(algs)
     curves = store.curves(sub["id"])
-    ids_of = _ids_by_problem_and_algorithm(sub)
+    ids_of = _by_problem_and_algorithm(sub["id"].astype(int).tolist(), sub)
     fig, axes = _grid(len(keys))
     ylabels = []
     for ax, k in zip(axes, keys):
@@ -478,9 +478,7 @@ def boxplots(df: Any, problems: Sequence[str] | None = None, title: str = "Final
     algs_all = _order(df["algorithm"])
     colors = _colors(algs_all)
     per_panel = []
-    values: dict[tuple[str, str], list[float]] = {}
-    for key, v in zip(zip(df["problem"], df["algorithm"]), df[col].to_numpy(dtype=float)):
-        values.setdefault(key, []).append(v)
+    values = _by_problem_and_algorithm(df[col].to_numpy(dtype=float), df)
     for ax, k in zip(axes, keys):
         algs = [a for a in algs_all if (k, a) in values]
         per_panel.append(algs)
