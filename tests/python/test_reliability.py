@@ -454,7 +454,7 @@ def test_another_programs_database_is_refused_and_left_unchanged(schema, tmp_pat
 
 
 def test_a_new_store_opened_by_many_at_once_is_created_once(tmp_path):
-    for trial in range(12):
+    for trial in range(60):
         path = tmp_path / f"new{trial}.sqlite"
         barrier = threading.Barrier(6)
         errors: list[BaseException] = []

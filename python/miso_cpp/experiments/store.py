@@ -19,6 +19,7 @@ import contextlib
 import io
 import json
 import sqlite3
+import time
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any
@@ -126,6 +127,33 @@ def _real(v: Any) -> float | None:
     return None if np.isnan(v) else v
 
 
+# How long opening a store waits for another process holding it (SQLite's busy timeout).
+_BUSY_TIMEOUT = 60.0
+
+
+def _is_busy(exc: sqlite3.OperationalError) -> bool:
+    return "database is locked" in str(exc) or "busy" in str(exc)
+
+
+def _while_busy(open_it: Any) -> Any:
+    """``open_it()``, tried again while SQLite reports the file busy, for up to ``_BUSY_TIMEOUT`` s.
+
+    SQLite's busy timeout does not cover every statement: changing the journal mode, and reading a
+    write-ahead-log file while the last other connection to it is closing, report "database is
+    locked" at once (sqlite.org/wal.html, "Sometimes Queries Return SQLITE_BUSY"). Opening leaves
+    nothing half done when it fails (its one write is a transaction), so it can simply start again."""
+    deadline = time.monotonic() + _BUSY_TIMEOUT
+    pause = 0.005
+    while True:
+        try:
+            return open_it()
+        except sqlite3.OperationalError as exc:
+            if not _is_busy(exc) or time.monotonic() + pause > deadline:
+                raise
+        time.sleep(pause)
+        pause = min(2 * pause, 0.25)
+
+
 class ResultStore:
     """A SQLite results file (created on first use).
 
@@ -149,70 +177,73 @@ class ResultStore:
         if self.path.is_dir():
             raise ValueError(f"results store path is a directory: {self.path}")
         if readonly:
-            self._db = self._connect_readonly()
+            if not self.path.is_file():
+                raise ValueError(f"no results store at {self.path}")
         else:
-            self._db = self._connect_writable()
-        try:
-            with self._errors():
-                self._check_schema()
-        except BaseException:
-            self._db.close()
-            raise
-
-    def _connect_writable(self) -> sqlite3.Connection:
-        try:
-            self.path.parent.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise ValueError(f"cannot create the directory of results store {self.path}: "
-                             f"{exc.strerror or exc}") from None
-        with self._errors():
-            db = sqlite3.connect(str(self.path), timeout=60.0, isolation_level=None)
             try:
-                self._db = db
-                db.execute("PRAGMA foreign_keys=ON")
-                # Nothing is written into a file that is neither empty nor a results store (not even
-                # its journal mode): it is recognised first, by reading only.
-                self._check_foreign()
-                db.execute("PRAGMA journal_mode=WAL")
-                db.execute("PRAGMA synchronous=FULL")
-                # The schema and its version are created in one write transaction, so that processes
-                # opening a new store at once see either nothing or all of it; the check runs again
-                # inside the transaction, since another process may have created it meanwhile. Taking
-                # the write lock here also makes opening for writing fail now, not after the first run.
-                db.execute("BEGIN IMMEDIATE")
-                try:
-                    if self._check_foreign() == "empty":
-                        for statement in _SCHEMA.split(";"):
-                            if statement.strip():
-                                db.execute(statement)
-                    db.execute("INSERT OR IGNORE INTO meta VALUES ('schema_version', ?)", (str(SCHEMA_VERSION),))
-                    db.execute("COMMIT")
-                except BaseException:
-                    db.execute("ROLLBACK")
-                    raise
-            except BaseException:
-                db.close()
-                raise
+                self.path.parent.mkdir(parents=True, exist_ok=True)
+            except OSError as exc:
+                raise ValueError(f"cannot create the directory of results store {self.path}: "
+                                 f"{exc.strerror or exc}") from None
+        with self._errors():
+            self._db = _while_busy(self._open)
+
+    def _open(self) -> sqlite3.Connection:
+        db = self._open_readonly() if self.readonly else self._open_writable()
+        try:
+            self._check_schema()
+        except BaseException:
+            db.close()
+            raise
         return db
 
-    def _connect_readonly(self) -> sqlite3.Connection:
-        if not self.path.is_file():
-            raise ValueError(f"no results store at {self.path}")
-        uri = self.path.resolve().as_uri() + "?mode=ro"
-        with self._errors():
+    def _open_writable(self) -> sqlite3.Connection:
+        db = sqlite3.connect(str(self.path), timeout=_BUSY_TIMEOUT, isolation_level=None)
+        try:
+            self._db = db
+            db.execute("PRAGMA foreign_keys=ON")
+            # Nothing is written into a file that is neither empty nor a results store (not even
+            # its journal mode): it is recognised first, by reading only.
+            self._check_foreign()
+            db.execute("PRAGMA journal_mode=WAL")
+            db.execute("PRAGMA synchronous=FULL")
+            # The schema and its version are created in one write transaction, so that processes
+            # opening a new store at once see either nothing or all of it; the check runs again
+            # inside the transaction, since another process may have created it meanwhile. Taking
+            # the write lock here also makes opening for writing fail now, not after the first run.
+            db.execute("BEGIN IMMEDIATE")
             try:
-                db = sqlite3.connect(uri, uri=True, timeout=60.0, isolation_level=None)
-                db.execute("SELECT COUNT(*) FROM sqlite_master").fetchone()
-            except sqlite3.OperationalError:
-                # A file left in WAL mode needs a writable directory for its -shm file; without a
-                # write-ahead log beside it, everything is in the main file and reading it as an
-                # immutable file is exact.
-                wal = Path(str(self.path) + "-wal")
-                if wal.exists() and wal.stat().st_size > 0:
-                    raise ValueError(f"results store {self.path} has an unfinished write-ahead log ({wal.name}) "
-                                     "and cannot be read where it cannot be written; open it once from a "
-                                     "writable place (any 'miso-cpp run' on it) to fold the log in") from None
-                db = sqlite3.connect(uri + "&immutable=1", uri=True, isolation_level=None)
+                if self._check_foreign() == "empty":
+                    for statement in _SCHEMA.split(";"):
+                        if statement.strip():
+                            db.execute(statement)
+                db.execute("INSERT OR IGNORE INTO meta VALUES ('schema_version', ?)", (str(SCHEMA_VERSION),))
+                db.execute("COMMIT")
+            except BaseException:
+                db.execute("ROLLBACK")
+                raise
+        except BaseException:
+            db.close()
+            raise
+        return db
+
+    def _open_readonly(self) -> sqlite3.Connection:
+        uri = self.path.resolve().as_uri() + "?mode=ro"
+        try:
+            db = sqlite3.connect(uri, uri=True, timeout=_BUSY_TIMEOUT, isolation_level=None)
+            db.execute("SELECT COUNT(*) FROM sqlite_master").fetchone()
+        except sqlite3.OperationalError as exc:
+            if _is_busy(exc):
+                raise
+            # A file left in WAL mode needs a writable directory for its -shm file; without a
+            # write-ahead log beside it, everything is in the main file and reading it as an
+            # immutable file is exact.
+            wal = Path(str(self.path) + "-wal")
+            if wal.exists() and wal.stat().st_size > 0:
+                raise ValueError(f"results store {self.path} has an unfinished write-ahead log ({wal.name}) "
+                                 "and cannot be read where it cannot be written; open it once from a "
+                                 "writable place (any 'miso-cpp run' on it) to fold the log in") from None
+            db = sqlite3.connect(uri + "&immutable=1", uri=True, isolation_level=None)
         self._db = db
         return db
 
