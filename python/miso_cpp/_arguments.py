@@ -12,14 +12,18 @@ from __future__ import annotations
 
 import math
 import warnings
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy.optimize import Bounds, OptimizeResult
 
 from . import _core, plugins
+from ._scipy_optimize import OptimizeResult as make_result
+from ._scipy_optimize import is_instance
 from .handlers import as_handler
 from .registry import find_name, iteration_limit, unknown_name
+
+if TYPE_CHECKING:
+    from scipy.optimize import OptimizeResult
 
 #: The run options, in the C++ table's order: name -> dict(name, kind, default, min, max, min_open,
 #: max_open, unset, range, doc).
@@ -180,7 +184,7 @@ def canonical_method(method: str) -> str:
 
 
 def bounds_arrays(bounds: Any) -> tuple[np.ndarray, np.ndarray]:
-    if isinstance(bounds, Bounds):
+    if is_instance(bounds, "Bounds"):
         lo = np.asarray(bounds.lb, dtype=float)
         hi = np.asarray(bounds.ub, dtype=float)
         if lo.ndim == 0 or hi.ndim == 0:
@@ -354,7 +358,7 @@ def _checked_x0(x0: Any, lower: Any, upper: Any) -> np.ndarray:
 
 def optimize_result(raw: dict[str, Any], name: str) -> OptimizeResult:
     status = raw["status"]
-    return OptimizeResult(
+    return make_result(
         x=raw["x"],
         fun=raw["fun"],
         nfev=raw["nfev"],

@@ -14,17 +14,21 @@ result is bit-identical to :func:`miso_cpp.minimize`. See docs/ask-tell.md.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy.optimize import Bounds, OptimizeResult
 
 from . import _core, adapters
+from ._scipy_optimize import OptimizeResult as make_result
+from ._scipy_optimize import is_instance
 from .constraints import constraint_set
 from .handlers import ConstraintHandler
 from ._arguments import (bounds_arrays, check_flag, check_run_args, optimize_result, run_options,
                          split_equality_tol)
 from .registry import DEFAULT_METHOD, RUN_DEFAULTS
+
+if TYPE_CHECKING:
+    from scipy.optimize import OptimizeResult
 
 __all__ = ["Optimizer"]
 
@@ -34,7 +38,7 @@ def _problem_description(bounds: Any, n_constraints: int | None) -> dict[str, An
     desc: dict[str, Any] = {"n_ineq": 0, "integer_variables": [], "feasibility_tolerance": 0.0, "name": "ask_tell"}
     obj = bounds
     if isinstance(obj, _core.Problem) or (
-        hasattr(obj, "lower") and hasattr(obj, "upper") and not isinstance(obj, (Bounds, Sequence, np.ndarray))
+        hasattr(obj, "lower") and hasattr(obj, "upper") and not isinstance(obj, (Sequence, np.ndarray)) and not is_instance(obj, "Bounds")
     ):
         lo, hi = bounds_arrays(np.column_stack([np.asarray(obj.lower, float), np.asarray(obj.upper, float)]))
         desc["n_ineq"] = int(getattr(obj, "n_ineq", 0) or 0)
@@ -42,7 +46,7 @@ def _problem_description(bounds: Any, n_constraints: int | None) -> dict[str, An
         desc["feasibility_tolerance"] = float(getattr(obj, "feasibility_tolerance", 0.0) or 0.0)
         desc["name"] = str(getattr(obj, "name", type(obj).__name__))
     else:
-        foreign = adapters.adapt(obj) if not isinstance(obj, (Bounds, Sequence, np.ndarray)) else None
+        foreign = adapters.adapt(obj) if not (isinstance(obj, (Sequence, np.ndarray)) or is_instance(obj, "Bounds")) else None
         if foreign is not None:
             lo, hi = adapters.bounds_for(foreign, None, bounds_arrays)
             desc["name"] = foreign.name
@@ -235,7 +239,7 @@ class Optimizer:
         raw = self._core.best()
         if raw is None:
             raise ValueError("best: nothing has been told yet; tell() the values of the first ask()")
-        return OptimizeResult(**raw)
+        return make_result(**raw)
 
     @property
     def result(self) -> OptimizeResult:

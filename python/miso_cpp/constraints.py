@@ -26,7 +26,8 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from scipy.optimize import LinearConstraint, NonlinearConstraint
+
+from ._scipy_optimize import is_instance
 
 __all__ = ["EQUALITY_TOL", "ConstraintSet", "constraint_set"]
 
@@ -118,11 +119,11 @@ def _parts(constraints: Any) -> list[_Part]:
     parts = []
     for i, c in enumerate(items):
         where = f"constraints[{i}]" if isinstance(constraints, (list, tuple)) else "constraints"
-        if isinstance(c, NonlinearConstraint):
+        if is_instance(c, "NonlinearConstraint"):
             if not callable(c.fun):
                 raise ValueError(f"{where} (NonlinearConstraint): fun must be callable, got {c.fun!r}")
             parts.append(_Part(f"{where} (NonlinearConstraint)", c.fun, c.lb, c.ub))
-        elif isinstance(c, LinearConstraint):
+        elif is_instance(c, "LinearConstraint"):
             A = c.A.toarray() if hasattr(c.A, "toarray") else np.asarray(c.A, dtype=float)
             parts.append(_Part(f"{where} (LinearConstraint)", _Linear(A), c.lb, c.ub))
         elif isinstance(c, dict):

@@ -5,17 +5,20 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy.optimize import Bounds, OptimizeResult
 
 from . import _core, adapters, parallel, plugins
+from ._scipy_optimize import OptimizeResult as make_result
 from ._arguments import (bounds_arrays, check_flag, check_real, check_run_args, is_bool, optimize_result,
                          run_options, split_equality_tol)
 from .constraints import constraint_set
 from .handlers import ConstraintHandler, constraint_handling_names
 from .registry import DEFAULT_METHOD, RUN_DEFAULTS, default_text
+
+if TYPE_CHECKING:
+    from scipy.optimize import Bounds, OptimizeResult
 
 __all__ = ["constraint_handling_names", "methods", "minimize", "method_names"]
 
@@ -322,7 +325,7 @@ def minimize(
                     show(nit, nfev, best_f)
                 if callback is None:
                     return False
-                state = OptimizeResult(x=best_x, fun=best_f, nit=nit, nfev=nfev)
+                state = make_result(x=best_x, fun=best_f, nit=nit, nfev=nfev)
                 return bool(callback(state))
 
             run_opts["callback"] = _cb

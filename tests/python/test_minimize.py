@@ -499,3 +499,22 @@ def test_keyboard_interrupt_arrives_during_the_polish_of_a_cpp_problem():
         miso_cpp.minimize(p, seed=1, pop_size=10, max_iter=2, max_evals=10**9, polish=True, max_time=120,
                           options={"polish_method": "GN_ISRES", "polish_fraction": 0.999})
     assert time.monotonic() - start < 10.0  # a correctness bound (not a benchmark): the old code took minutes
+
+
+def test_import_leaves_scipy_optimize_and_stats_until_they_are_needed():
+    # scipy.optimize takes about a second to import: the package loads it only to build a result,
+    # and still recognises scipy's Bounds and constraints made after it was imported.
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, numpy as np, miso_cpp\n"
+        "print(sorted(m for m in ('scipy.optimize', 'scipy.stats') if m in sys.modules))\n"
+        "from scipy.optimize import Bounds, NonlinearConstraint\n"
+        "r = miso_cpp.minimize(lambda x: float(x @ x), Bounds([-1, -1], [1, 2]), max_evals=300, seed=1,\n"
+        "                      constraints=NonlinearConstraint(lambda x: x[0] + x[1], 0.5, np.inf))\n"
+        "print(type(r).__module__, r.x.shape, bool(r.x[0] + r.x[1] >= 0.5 - 1e-9))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split("\n")
+    assert out[0] == "[]"
+    assert out[1] == "scipy.optimize._optimize (2,) True"

@@ -181,9 +181,15 @@ def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[st
     def slug(s: str) -> str:
         return "".join(c if c.isalnum() else "_" for c in s).strip("_").lower()
 
-    # Fig 8 and Fig 11 draw the same Friedman ranking: computed once, here.
+    # Fig 8 and Fig 11 draw the same Friedman ranking: computed once, before the workers start, when
+    # both are drawn; when one is, by its worker (the other figures do not wait for scipy.stats).
     sdf = main[main["problem"].isin([k for ks in suite_groups.values() for k in ks])]
-    ranking = stats.friedman(sdf) if {"friedman", "sankey"} & set(kinds) and len(sdf) else {}
+    known: list[dict[str, Any]] = []
+
+    def ranking() -> dict[str, Any]:
+        if not known:
+            known.append(stats.friedman(sdf))
+        return known[0]
 
     # (kind, file name, the figure from a store); a kind with nothing to draw has no job.
     jobs: list[tuple[str, str, Callable[[Any], Any]]] = []
@@ -204,7 +210,7 @@ def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[st
                              lambda st: plots.boxplots(main, apps, title="Final results on applications")))
         elif kind == "friedman":
             if len(sdf):
-                jobs.append((kind, "friedman_bars", lambda st: plots.friedman_bars(sdf, ranking=ranking)))
+                jobs.append((kind, "friedman_bars", lambda st: plots.friedman_bars(sdf, ranking=ranking())))
         elif kind == "sankey":
             by_suite: dict[str, list[str]] = {}
             for g, ks in suite_groups.items():
@@ -215,7 +221,7 @@ def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[st
                     jobs.append((kind, f"ranking_sankey_{slug(suite)}",
                                  lambda st, gs=gs, suite=suite: plots.ranking_sankey(
                                      main, gs, title=f"Friedman ranking on {suite} across dimensions",
-                                     ranking=ranking)))
+                                     ranking=ranking())))
         elif kind == "radar":
             if len(apps) >= 3:
                 jobs.append((kind, "radar_applications", lambda st: plots.radar(main, apps)))
@@ -239,6 +245,8 @@ def write_figures(store: Any, df: Any, out_dir: str | Path, formats: Sequence[st
         elif kind == "qualitative":
             jobs.append((kind, "qualitative_2d", lambda st: qualitative_figure()))
 
+    if sum(1 for j in jobs if j[0] in ("friedman", "sankey")) > 1:
+        ranking()  # here, once, rather than in each worker that draws one of them
     start = time.perf_counter()
     left = {k: sum(1 for j in jobs if j[0] == k) for k in kinds}
     files: dict[str, list[Path]] = {k: [] for k in kinds}

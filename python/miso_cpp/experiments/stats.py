@@ -27,7 +27,6 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from scipy import stats as sps
 
 from ..registry import BASELINE, REFERENCE
 from .grid import problem_info
@@ -54,6 +53,14 @@ def _pd():
     import pandas as pd
 
     return pd
+
+
+def _sps():
+    """scipy.stats, imported where a test needs it (it takes about a second, and drawing a figure
+    rarely needs it)."""
+    from scipy import stats
+
+    return stats
 
 
 def _with_groups(df: Any) -> Any:
@@ -129,7 +136,7 @@ def ranksum_test(reference: Sequence[float], other: Sequence[float], alpha: floa
         raise ValueError(f"rank-sum test needs runs on both sides, got {a.size} and {b.size}")
     if np.all(a == a[0]) and np.all(b == a[0]):
         return 1.0, "="  # identical samples: scipy returns NaN for a zero-variance statistic
-    res = sps.mannwhitneyu(a, b, alternative="two-sided", method="asymptotic", use_continuity=True)
+    res = _sps().mannwhitneyu(a, b, alternative="two-sided", method="asymptotic", use_continuity=True)
     p = float(res.pvalue)
     if not p < alpha:
         return p, "="
@@ -220,12 +227,12 @@ def friedman(df: Any, value: str = "fun", order: Sequence[str] | None = None) ->
         ave = ave[_algorithm_order(ave.T.reset_index(), order)] if order else ave
         if ave.shape[1] < 2:
             continue
-        ranks = pd.DataFrame(sps.rankdata(ave.to_numpy(), axis=1), index=ave.index, columns=ave.columns)
+        ranks = pd.DataFrame(_sps().rankdata(ave.to_numpy(), axis=1), index=ave.index, columns=ave.columns)
         mean = ranks.mean(axis=0)
-        overall = sps.rankdata(mean.to_numpy(), method="min").astype(int)
+        overall = _sps().rankdata(mean.to_numpy(), method="min").astype(int)
         stat = pval = float("nan")
         if ave.shape[1] >= 3 and ave.shape[0] >= 2:
-            r = sps.friedmanchisquare(*[ave[c].to_numpy() for c in ave.columns])
+            r = _sps().friedmanchisquare(*[ave[c].to_numpy() for c in ave.columns])
             stat, pval = float(r.statistic), float(r.pvalue)
         out[group] = {
             "ranks": pd.DataFrame({"algorithm": list(ave.columns), "mean_rank": mean.to_numpy(),
@@ -247,10 +254,10 @@ def friedman_runs(df: Any, problem: str, value: str = "fun") -> Any:
     table = sub.pivot_table(index="run", columns="algorithm", values=value, aggfunc="first").dropna(axis=0)
     if table.shape[0] == 0:
         raise ValueError(f"no run index of {problem!r} is shared by every algorithm")
-    ranks = sps.rankdata(table.to_numpy(), axis=1)
+    ranks = _sps().rankdata(table.to_numpy(), axis=1)
     mean = ranks.mean(axis=0)
     return pd.DataFrame({"algorithm": list(table.columns), "mean_rank": mean,
-                         "overall_rank": sps.rankdata(mean, method="min").astype(int)})
+                         "overall_rank": _sps().rankdata(mean, method="min").astype(int)})
 
 
 def run_times(df: Any, algorithms: Sequence[str] = (BASELINE, REFERENCE)) -> Any:
