@@ -14,7 +14,9 @@
    kind), in a fresh
    process, the store read included.
 
-Each step runs in its own process, one after another; the machine's load is recorded before and after.
+Each step runs in its own process, one after another; steps 1 and 2 alternate three times (``--repeat``)
+and their medians are compared, since the machine is shared and its speed drifts between steps. The
+machine's load is recorded before and after each.
 
     PYTHONPATH=python python bench/bench_plots.py                 # writes bench/results/plots.md
     PYTHONPATH=python python bench/bench_plots.py --quick-store results/quick/runs.sqlite   # reuse runs
@@ -27,6 +29,7 @@ import argparse
 import os
 import shlex
 import sqlite3
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -146,6 +149,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="stop the full figures after this many seconds and record the kinds finished by then")
     ap.add_argument("--serial", action="store_true",
                     help="also time plot --workers 1 on the quick store (is the drawing pool worth it?)")
+    ap.add_argument("--repeat", type=int, default=3,
+                    help="pairs of quick runs and quick figures, alternating (the medians are compared)")
     ap.add_argument("--out", default=str(HERE / "results" / "plots.md"))
     a = ap.parse_args(argv)
 
@@ -156,22 +161,30 @@ def main(argv: list[str] | None = None) -> int:
     lines: list[str] = []
     loads = [("start", loadavg())]
 
-    runs_s = None
-    if a.quick_store:
-        quick_db = Path(a.quick_store)
-    else:
-        quick_db = work / "quick" / "runs.sqlite"
-        cmd = [py, "-m", "miso_cpp", "reproduce", "--quick", "--no-figures", "--no-progress", "--out", str(work / "quick")]
-        print("runs:", shlex.join(cmd), flush=True)
-        runs_s = _timed(cmd, env, work / "reproduce_quick.log")
-        loads.append(("after the quick runs", loadavg()))
-        print(f"  {runs_s:.1f} s", flush=True)
-
-    cmd = [py, "-m", "miso_cpp", "plot", "--db", str(quick_db), "--out", str(work / "quick_figures")]
-    print("quick figures:", shlex.join(cmd), flush=True)
-    plot_s = _timed(cmd, env, work / "plot_quick.log")
-    loads.append(("after the quick figures", loadavg()))
-    print(f"  {plot_s:.1f} s", flush=True)
+    # The runs and the figures alternate, `repeat` pairs, so that a change in the machine's speed (it is
+    # shared) falls on both; the ratio is of the medians.
+    runs_all: list[float] = []
+    plot_all: list[float] = []
+    runs_cpu: list[float] = []
+    plot_cpu: list[float] = []
+    quick_db = Path(a.quick_store) if a.quick_store else work / "quick" / "runs.sqlite"
+    for rep in range(a.repeat):
+        if not a.quick_store:
+            out_dir = work / ("quick" if rep == 0 else f"quick_{rep}")
+            cmd = [py, "-m", "miso_cpp", "reproduce", "--quick", "--no-figures", "--no-progress", "--out", str(out_dir)]
+            print("runs:", shlex.join(cmd), flush=True)
+            runs_all.append(_timed(cmd, env, work / "reproduce_quick.log"))
+            runs_cpu.append(CPU["reproduce_quick.log"])
+            loads.append((f"after the quick runs ({rep + 1})", loadavg()))
+            print(f"  {runs_all[-1]:.1f} s", flush=True)
+        cmd = [py, "-m", "miso_cpp", "plot", "--db", str(quick_db), "--out", str(work / "quick_figures")]
+        print("quick figures:", shlex.join(cmd), flush=True)
+        plot_all.append(_timed(cmd, env, work / "plot_quick.log"))
+        plot_cpu.append(CPU["plot_quick.log"])
+        loads.append((f"after the quick figures ({rep + 1})", loadavg()))
+        print(f"  {plot_all[-1]:.1f} s", flush=True)
+    runs_s = statistics.median(runs_all) if runs_all else None
+    plot_s = statistics.median(plot_all)
     quick_files = len(list((work / "quick_figures").iterdir()))
     quick_log = [s for s in (work / "plot_quick.log").read_text().splitlines() if s.startswith("figures ")]
     serial_s = None
@@ -198,24 +211,31 @@ def main(argv: list[str] | None = None) -> int:
     lines += ["# Figures against runs, side by side", "",
               "Command: `PYTHONPATH=python python bench/bench_plots.py" + (f" --quick-store {a.quick_store}"
                                                                          if a.quick_store else "")
+              + (f" --repeat {a.repeat}" if a.repeat != 3 else "")
               + (" --serial" if a.serial else "") + "`", "",
               f"Machine: {os.cpu_count()} CPUs, shared; load (/proc/loadavg):", ""]
     lines += [f"- {when}: `{load}`" for when, load in loads]
-    lines += ["", "| step | command | wall time (s) | CPU time (s) |", "|---|---|---|---|"]
+    def each(values: list[float]) -> str:
+        return ", ".join(f"{v:.1f}" for v in values)
+
+    lines += ["", f"The quick runs and the quick figures alternated {a.repeat} times; medians, and each run in order.",
+              "", "| step | command | wall time (s), median | wall time (s), each | CPU time (s), median |",
+              "|---|---|---|---|---|"]
     if runs_s is not None:
-        lines.append(f"| quick runs | `miso-cpp reproduce --quick --no-figures` | {runs_s:.1f} | "
-                     f"{CPU['reproduce_quick.log']:.1f} |")
+        lines.append(f"| quick runs | `miso-cpp reproduce --quick --no-figures` | {runs_s:.1f} | {each(runs_all)} | "
+                     f"{statistics.median(runs_cpu):.1f} |")
     lines.append(f"| quick figures ({quick_files} files) | `miso-cpp plot --db QUICK/runs.sqlite` | {plot_s:.1f} | "
-                 f"{CPU['plot_quick.log']:.1f} |")
+                 f"{each(plot_all)} | {statistics.median(plot_cpu):.1f} |")
     if serial_s is not None:
         lines.append(f"| quick figures, one process | `miso-cpp plot --db QUICK/runs.sqlite --workers 1` | {serial_s:.1f} | "
-                     f"{CPU['plot_quick_serial.log']:.1f} |")
+                     f"{serial_s:.1f} | {CPU['plot_quick_serial.log']:.1f} |")
     full_text = f"{full_s:.1f}" if full_s is not None else f"stopped after {a.full_timeout:.0f}"
     lines.append(f"| full figures, sampled store of {n_full} runs | `write_figures` as `reproduce --full` calls it | "
-                 f"{full_text} | {CPU.get('plot_full.log', float('nan')):.1f} |")
+                 f"{full_text} | {full_text} | {CPU.get('plot_full.log', float('nan')):.1f} |")
     lines.append("")
     if runs_s is not None:
-        lines.append(f"Quick figures / quick runs: {plot_s / runs_s:.2f} (goal: at most 0.5).")
+        pairs = ", ".join(f"{p / r:.2f}" for p, r in zip(plot_all, runs_all))
+        lines.append(f"Quick figures / quick runs: {plot_s / runs_s:.2f} (medians; each pair: {pairs}; goal: at most 0.5).")
     lines.append(f"Full figures: {full_text} s (goal: under 60 s).")
     lines += ["", "The quick figures' log (a line per figure kind):", "", "```"] + quick_log + ["```", ""]
     lines += ["The full figures' log (a line per figure kind):", "", "```"] + full_log + ["```", ""]

@@ -103,14 +103,70 @@ def save(fig: Any, out_dir: str | Path, name: str, formats: Sequence[str] = FORM
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
     try:
+        _ticks_in_view(fig)
         for f in formats:
             p = out_dir / f"{name}.{f}"
-            extra = {"pil_kwargs": {"compress_level": PNG_COMPRESS_LEVEL}} if f == "png" else {}
-            fig.savefig(p, dpi=SAVE_DPI, **extra)
+            if f == "png":
+                _save_png(fig, p)
+            else:
+                fig.savefig(p, dpi=SAVE_DPI)
             paths.append(p)
     finally:
         plt.close(fig)
     return paths
+
+
+def _save_png(fig: Any, path: Path) -> None:
+    """``fig.savefig(path)`` as PNG, written as RGB where the drawing is opaque (every figure here):
+    the same pixels, and a quarter less for zlib to compress than matplotlib's RGBA."""
+    from PIL import Image
+
+    fig.canvas.draw()
+    rgba = np.asarray(fig.canvas.buffer_rgba())
+    image = Image.fromarray(np.ascontiguousarray(rgba[..., :3]) if rgba[..., 3].min() == 255 else rgba)
+    image.save(path, format="png", compress_level=PNG_COMPRESS_LEVEL, dpi=(SAVE_DPI, SAVE_DPI))
+
+
+def _ticks_in_view(fig: Any) -> None:
+    """Give every axis of ``fig`` its own tick locator, less the ticks outside the view: matplotlib
+    makes a tick object (two lines, two texts, copied from the first tick) for every location a
+    locator returns, one step beyond each end included, and draws only those in the view. The
+    drawing is the same."""
+    from matplotlib.ticker import Locator
+
+    class InView(Locator):
+        def __init__(self, inner: Any) -> None:
+            self.inner = inner
+
+        def set_axis(self, axis: Any) -> None:
+            super().set_axis(axis)
+            self.inner.set_axis(axis)
+
+        def __call__(self) -> Any:
+            locs = np.asarray(self.inner(), dtype=float)
+            if locs.size == 0:
+                return locs
+            transform = self.axis.get_transform()
+            a, b = transform.transform(np.asarray(self.axis.get_view_interval(), dtype=float))
+            lo, hi = min(a, b), max(a, b)
+            t = transform.transform(locs)
+            tol = 1e-10 * (hi - lo)  # matplotlib's own test of a tick in the view
+            return locs[(t >= lo - tol) & (t <= hi + tol)]
+
+        def tick_values(self, vmin: float, vmax: float) -> Any:
+            return self.inner.tick_values(vmin, vmax)
+
+        def nonsingular(self, v0: float, v1: float) -> Any:
+            return self.inner.nonsingular(v0, v1)
+
+        def view_limits(self, vmin: float, vmax: float) -> Any:
+            return self.inner.view_limits(vmin, vmax)
+
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            locator = axis.get_major_locator()
+            if not isinstance(locator, InView):
+                axis.set_major_locator(InView(locator))
 
 
 def place(fig: Any, rows: int, cols: int, *, left: float = 0.8, right: float = 0.2, top: float = 0.6,
