@@ -157,13 +157,59 @@ class _Nevergrad:
 
     def ask(self) -> np.ndarray:
         with self.random:
-            self.candidates = [self.opt.ask() for _ in range(self.batch)]
+            before = _messaging_threads()
+            try:
+                self.candidates = [self.opt.ask() for _ in range(self.batch)]
+            except BaseException:
+                _stop_threads(self.opt, before)
+                raise
         return np.array([c.value for c in self.candidates], dtype=float)
 
     def tell(self, X: np.ndarray, f: np.ndarray) -> None:
         with self.random:
-            for c, v in zip(self.candidates, f):
-                self.opt.tell(c, float(v))
+            before = _messaging_threads()
+            try:
+                for c, v in zip(self.candidates, f):
+                    self.opt.tell(c, float(v))
+            except BaseException:
+                _stop_threads(self.opt, before)
+                raise
+
+
+def _messaging_threads() -> set[Any]:
+    """The running threads of nevergrad's recast optimizers."""
+    return {t for t in threading.enumerate() if type(t).__name__ == "_MessagingThread"
+            and type(t).__module__.startswith("nevergrad.")}
+
+
+def _stop_threads(optimizer: Any, before: set[Any]) -> None:
+    """After an error in a call into ``optimizer``: stop the threads of its recast optimizers, those
+    of the optimizers inside it (a portfolio's) and those started during the call (``before``: the ones
+    running before it) by optimizers it made for itself, such as a meta-model's inner search.
+
+    nevergrad runs a recast optimizer in a thread of its own, not a daemon, stopped when the optimizer
+    is garbage-collected. After an error the traceback keeps the optimizer alive, and its thread,
+    waiting for an answer, would keep the interpreter from exiting. Calls into nevergrad are made under
+    one lock (:class:`_OwnGlobalRandom`), so the threads started meanwhile are this call's."""
+    threads = _messaging_threads() - before
+    seen: set[int] = set()
+    todo = [optimizer]
+    while todo:
+        obj = todo.pop()
+        if id(obj) in seen:
+            continue
+        seen.add(id(obj))
+        inner = getattr(obj, "_thread", None) if type(obj).__name__ == "MessagingThread" else None
+        if inner is not None:
+            threads.add(inner)
+        elif isinstance(obj, (list, tuple)):
+            todo.extend(obj)
+        elif isinstance(obj, dict):
+            todo.extend(obj.values())
+        elif type(obj).__module__.startswith("nevergrad.optimization") and hasattr(obj, "__dict__"):
+            todo.extend(vars(obj).values())
+    for thread in threads:
+        thread.stop()
 
 
 class NevergradNGOpt(_Nevergrad):

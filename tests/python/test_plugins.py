@@ -463,6 +463,19 @@ def test_nevergrad_registered_same_seed_same_bits():
     assert _twice_same("nevergrad:PSO", max_iter=None, max_evals=100, options={"batch": 10}).nit == 9
 
 
+def test_a_nevergrad_error_does_not_keep_the_script_from_exiting():
+    # NGOpt's meta-model fails under numpy 2 (docs/plugins.md) while the inner search it started runs in
+    # a recaster thread of nevergrad's, not a daemon: a script that does not catch the error must
+    # still exit (with the error) rather than wait for that thread.
+    pytest.importorskip("nevergrad")
+    code = "import miso_cpp\nmiso_cpp.minimize(miso_cpp.cec2017(1, 10), method='nevergrad:NGOpt', max_evals=1500, seed=1)\n"
+    try:
+        done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    except subprocess.TimeoutExpired:
+        pytest.fail("the script did not exit after nevergrad's error")
+    assert done.returncode == 0 or "plugin method 'nevergrad:NGOpt'" in done.stderr, done.stderr[-2000:]
+
+
 @pytest.mark.parametrize("algorithms", [["pycma:IPOP-CMA-ES", "pycma:CMA-ES"], ["nevergrad:CMA", "nevergrad:TwoPointsDE"],
                                         ["pycma:CMA-ES", "nevergrad:CMA", "pycma:IPOP-CMA-ES", "nevergrad:PSO"]])
 def test_community_methods_same_bits_in_parallel_threads(tmp_path, algorithms):
