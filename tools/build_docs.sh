@@ -29,4 +29,10 @@ fi
 export MPLBACKEND=Agg
 start=$(date +%s)
 "$PY" -m sphinx -b html -W --keep-going -q -d "$OUT/doctrees" docs "$OUT/html"
+# Text that extensions parse with docutils themselves (the CLI's help) reports its markup errors past
+# Sphinx's -W; docutils leaves a "problematic" node in the page for each.
+if bad=$(grep -rl --include='*.html' 'class="problematic"' "$OUT/html"); then
+  echo "error: markup that could not be rendered, in: $bad" >&2
+  exit 1
+fi
 echo "documentation built in $(( $(date +%s) - start )) s: $OUT/html/index.html"

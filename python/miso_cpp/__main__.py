@@ -40,8 +40,8 @@ _FIGURE_FORMATS = ",".join(_PLOT_FORMATS)
 #: Where ``report`` and ``plot`` look for a store when no --db is given: ``run``'s default and every
 #: store ``reproduce`` writes under results/.
 _DISCOVER_ROOT = Path(_DEFAULT_DB).parent
-_DISCOVER_HELP = (f"SQLite results file (default: the one store found as {_DEFAULT_DB} or "
-                  f"{_DISCOVER_ROOT}/**/runs.sqlite, where 'run' and 'reproduce' write; an error lists them "
+_DISCOVER_HELP = (f"SQLite results file (default: the one store found as {_DEFAULT_DB} or as a runs.sqlite "
+                  f"in a folder below {_DISCOVER_ROOT}/, where 'run' and 'reproduce' write; an error lists them "
                   "when there are several)")
 
 
