@@ -16,7 +16,7 @@ import textwrap
 from typing import Any
 
 from . import _core
-from .registry import default_text
+from .registry import PrintedTable, default_text, side_by_side
 
 __all__ = ["ConstraintHandler", "HandlerTable", "as_handler", "constraint_handlers", "constraint_handling_names"]
 
@@ -122,7 +122,7 @@ def as_handler(value: Any) -> ConstraintHandler:
                      f"{{'name': name, param: value, ...}} or a ConstraintHandler, got {value!r}")
 
 
-class HandlerTable(list):
+class HandlerTable(PrintedTable):
     """The list of handler dicts :func:`constraint_handlers` returns, printed as an aligned table.
 
     A plain ``list`` of ``dict`` for code; ``str`` and ``repr`` give one line per handler (name and
@@ -130,12 +130,7 @@ class HandlerTable(list):
     :attr:`WIDTH` columns wide.
     """
 
-    #: Columns of the table: a terminal's 120.
-    WIDTH = 120
-
-    def format(self, width: int = WIDTH) -> str:
-        """The table, every line at most ``width`` characters (at least 60)."""
-        width = max(int(width), 60)
+    def _lines(self, width: int) -> list[str]:
         name_w = max([len("handler")] + [len(h["name"]) for h in self])
         rows: list[tuple[str, str, str, str]] = []
         for h in self:
@@ -150,23 +145,13 @@ class HandlerTable(list):
                  f"{'-' * name_w}  {'-' * param_w}  {'-' * range_w}  {'-' * min(doc_w, 40)}"]
         for name, param, accepted, doc in rows:
             if name:  # the handler's own line: its description spans the columns after the name
-                wrapped = textwrap.wrap(doc, width - name_w - 2) or [""]
-                lines.append(f"{name:<{name_w}}  {wrapped[0]}".rstrip())
-                lines.extend(f"{'':<{name_w}}  {w}" for w in wrapped[1:])
-                continue
-            wrapped = textwrap.wrap(doc, doc_w) or [""]
-            for i, w in enumerate(wrapped):
-                left = f"{'':<{name_w}}  {param if i == 0 else '':<{param_w}}  {accepted if i == 0 else '':<{range_w}}"
-                lines.append(f"{left}  {w}".rstrip())
+                lines += side_by_side(([name], name_w), (textwrap.wrap(doc, width - name_w - 2) or [""], 0))
+            else:
+                lines += side_by_side(([""], name_w), ([param], param_w), ([accepted], range_w),
+                                      (textwrap.wrap(doc, doc_w) or [""], doc_w))
         lines.append(f"{len(self)} constraint handlers; each entry is a dict (name, doc, params: name, default, "
                      "doc, min, max, min_open, integer, range)")
-        return "\n".join(textwrap.shorten(line, width, placeholder="...") if len(line) > width else line
-                         for line in lines)
-
-    def __str__(self) -> str:
-        return self.format()
-
-    __repr__ = __str__
+        return lines
 
 
 def constraint_handlers() -> HandlerTable:

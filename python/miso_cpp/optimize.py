@@ -15,14 +15,14 @@ from ._arguments import (bounds_arrays, check_flag, check_real, check_run_args, 
                          run_options, split_equality_tol)
 from .constraints import constraint_set
 from .handlers import ConstraintHandler, constraint_handling_names
-from .registry import DEFAULT_METHOD, RUN_DEFAULTS, default_text
+from .registry import DEFAULT_METHOD, RUN_DEFAULTS, PrintedTable, default_text, side_by_side
 
 if TYPE_CHECKING:
     from scipy.optimize import Bounds, OptimizeResult
 
 __all__ = ["constraint_handling_names", "methods", "minimize", "method_names"]
 
-class MethodTable(list):
+class MethodTable(PrintedTable):
     """The list of method dicts :func:`methods` returns, printed as an aligned table.
 
     It is a plain ``list`` of ``dict`` for code (iterate, index, filter, compare); ``str`` and ``repr``
@@ -30,14 +30,9 @@ class MethodTable(list):
     columns, so ``print(miso_cpp.methods())`` or ``miso_cpp.methods()`` at a prompt is readable.
     """
 
-    #: Columns of the table: a terminal's 120.
-    WIDTH = 120
-
-    def format(self, width: int = WIDTH) -> str:
-        """The table, every line at most ``width`` characters (at least 60)."""
+    def _lines(self, width: int) -> list[str]:
         import textwrap
 
-        width = max(int(width), 60)
         rows = [(m["name"], m["summary"],
                  ", ".join(f"{p['name']}={default_text(p['default'])}" for p in m["params"]) or "(none)")
                 for m in self]
@@ -49,22 +44,11 @@ class MethodTable(list):
         lines = [f"{header[0]:<{name_w}}  {header[1]:<{summary_w}}  {header[2]}",
                  f"{'-' * name_w}  {'-' * summary_w}  {'-' * params_w}"]
         for name, summary, params in rows:
-            left = textwrap.wrap(summary, summary_w) or [""]
-            right = textwrap.wrap(params, params_w, break_on_hyphens=False) or [""]
-            for i in range(max(len(left), len(right))):
-                a = name if i == 0 else ""
-                b = left[i] if i < len(left) else ""
-                c = right[i] if i < len(right) else ""
-                lines.append(f"{a:<{name_w}}  {b:<{summary_w}}  {c}".rstrip())
+            lines += side_by_side(([name], name_w), (textwrap.wrap(summary, summary_w) or [""], summary_w),
+                                  (textwrap.wrap(params, params_w, break_on_hyphens=False) or [""], params_w))
         lines.append(f"{len(self)} methods; each entry is a dict (name, summary, params: name, default, doc, "
                      "min, max, integer, choices)")
-        return "\n".join(textwrap.shorten(line, width, placeholder="...") if len(line) > width else line
-                         for line in lines)
-
-    def __str__(self) -> str:
-        return self.format()
-
-    __repr__ = __str__
+        return lines
 
 
 def methods() -> MethodTable:

@@ -25,9 +25,11 @@ __all__ = [
     "REFERENCE",
     "RUN_DEFAULTS",
     "SOTA_ALGORITHMS",
+    "PrintedTable",
     "default_text",
     "find_name",
     "iteration_limit",
+    "side_by_side",
     "tagged",
     "unknown_name",
 ]
@@ -56,6 +58,64 @@ def default_text(value: Any) -> str:
         return value
     x = float(value)
     return str(int(x)) if math.isfinite(x) and x == int(x) and abs(x) < 1e6 else f"{x:.6g}"
+
+
+class PrintedTable(list):
+    """A list of dicts that prints as an aligned text table (:func:`miso_cpp.methods`,
+    :func:`miso_cpp.constraint_handlers`): a plain ``list`` for code, a table for a reader.
+
+    Parameters
+    ----------
+    iterable
+        The entries (dicts), as for ``list``.
+
+    Notes
+    -----
+    A subclass gives the lines (``_lines(width)``); a line still longer than the width is shortened.
+    """
+
+    #: Columns of the table: a terminal's 120.
+    WIDTH = 120
+
+    def _lines(self, width: int) -> list[str]:
+        raise NotImplementedError
+
+    def format(self, width: int = WIDTH) -> str:
+        """The table, every line at most ``width`` characters (at least 60)."""
+        import textwrap
+
+        width = max(int(width), 60)
+        return "\n".join(textwrap.shorten(line, width, placeholder="...") if len(line) > width else line
+                         for line in self._lines(width))
+
+    def __str__(self) -> str:
+        return self.format()
+
+    __repr__ = __str__
+
+
+def side_by_side(*columns: tuple[Sequence[str], int]) -> list[str]:
+    """Columns of lines set side by side, two spaces apart.
+
+    Parameters
+    ----------
+    *columns
+        ``(lines, width)`` per column, left to right: the column's lines (already wrapped to its width)
+        and its width. Every column but the last is padded to its width; a column with fewer lines is
+        blank below them.
+
+    Returns
+    -------
+    list of str
+        The lines, trailing spaces dropped.
+    """
+    rows = max(len(lines) for lines, _ in columns)
+    out = []
+    for i in range(rows):
+        cells = [lines[i] if i < len(lines) else "" for lines, _ in columns]
+        padded = [f"{cell:<{width}}" for cell, (_, width) in zip(cells[:-1], columns[:-1])]
+        out.append("  ".join([*padded, cells[-1]]).rstrip())
+    return out
 
 
 def find_name(name: Any, names: Iterable[str]) -> str | None:
